@@ -1,1 +1,566 @@
-//! (being written)
+//! 0-dimensional persistence of a vertex function on a graph: the paper's Algorithm 1 (sections 4-5).
+//!
+//! # The total order (simulation of simplicity)
+//!
+//! For the **super-level** filtration (the default) vertices enter one at a time in the strict total
+//! order
+//!
+//! > `u` comes before `v`  ⇔  `f(u) > f(v)`, or `f(u) == f(v)` and `u < v`.
+//!
+//! The **sub-level** filtration uses the same order on `-f`: `u` comes before `v` ⇔ `f(u) < f(v)`, or
+//! `f(u) == f(v)` and `u < v` (ties are still broken by the smaller index first). `-0.0` and `0.0` are
+//! equal values (they tie and are ordered by index). An edge enters with its later endpoint, so the
+//! sweep is the lower-star (upper-star) filtration of the graph perturbed by the tie-break.
+//!
+//! # The pairing (elder rule)
+//!
+//! A vertex none of whose neighbours has entered yet is a local maximum (minimum for sub-level) in the
+//! total order and starts a component: the point's `birth = f(v)`, `birth_vertex = v`. A vertex adjacent
+//! to several components merges them; the component whose first vertex comes earliest in the order
+//! survives and every other one dies at this vertex: `death = f(v)`, `death_vertex = v`. Points of zero
+//! persistence (possible with equal values) are kept, so the number of points always equals the number of
+//! vertices that precede all their neighbours (see [`crate::reference::local_maxima_count`]).
+//!
+//! The essential class of each connected component is reported as [`Essential`] says: `Paired` (the
+//! paper's convention, the default) makes it die at the component's last vertex in the order (its global
+//! minimum for super-level, maximum for sub-level), with that `death_vertex`; `Infinite` gives it death
+//! `-inf` (super-level) or `+inf` (sub-level), with `death_vertex` still that last vertex. Either way
+//! `essential = true`. An isolated vertex is its own component: a point with `birth == death` in `Paired`
+//! mode.
+//!
+//! # Implementation and cost
+//!
+//! `O(N + E α(N))` after an `O(N)` least-significant-digit radix sort of the vertices (each value mapped
+//! to a totally ordered `u64`, stable on the index so ties come out by index), then a union-find with path
+//! halving and union by rank, which also records each root's oldest and latest vertex. Neighbours are read
+//! from the graph's CSR arrays. [`PersistenceWorkspace`] keeps every buffer, so a repeated call on a
+//! graph of the same size allocates nothing but the output diagram. The union-find and the radix sort are
+//! hand-written: they are a few dozen lines each, and the general-purpose crates for either would add an
+//! indirection (closures over keys, `usize` indices) this hot loop does not need.
+
+use crate::{Diagram, Essential, Filtration, Graph, PersistenceError, PersistencePoint};
+
+/// Options of [`persistence`]: which filtration, and how essential classes are reported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PersistenceOptions {
+    /// Super-level (default) or sub-level sets.
+    pub filtration: Filtration,
+    /// How the essential class of each connected component is reported (default: paired with the
+    /// component's last vertex).
+    pub essential: Essential,
+}
+
+/// The 0-dimensional persistence diagram of `values` (one per vertex) on `graph`.
+///
+/// See the [module documentation](self) for the exact total order, the elder rule and the essential
+/// classes. The diagram has one point per local maximum (minimum for sub-level) of the total order, sorted
+/// with [`Diagram::sort_by_persistence`]. Cost `O(N + E α(N))` time and `O(N)` scratch memory, allocated
+/// for this call; use a [`PersistenceWorkspace`] to reuse it.
+///
+/// # Errors
+/// [`PersistenceError::LengthMismatch`] if `values.len() != graph.n_vertices()`;
+/// [`PersistenceError::NonFiniteValue`] for the first NaN or infinite value.
+pub fn persistence(
+    graph: &Graph,
+    values: &[f64],
+    options: PersistenceOptions,
+) -> Result<Diagram, PersistenceError> {
+    PersistenceWorkspace::new().compute(graph, values, options)
+}
+
+/// Reusable buffers for [`persistence`], so repeated calls on the same graph (L-BFGS evaluates the
+/// diagram hundreds of times) do not allocate scratch memory.
+///
+/// Holds about `40 N` bytes for the largest graph seen. The result of [`compute`](Self::compute) does not
+/// depend on what the workspace was used for before.
+#[derive(Debug, Clone, Default)]
+pub struct PersistenceWorkspace {
+    /// Sort keys (transformed values) and their ping-pong buffer.
+    keys: Vec<u64>,
+    keys_tmp: Vec<u64>,
+    /// Vertices in the total order, and the ping-pong buffer of the radix sort.
+    order: Vec<u32>,
+    order_tmp: Vec<u32>,
+    /// `position[v]` = index of `v` in `order`.
+    position: Vec<u32>,
+    /// Union-find parent (only meaningful for vertices already swept).
+    parent: Vec<u32>,
+    /// Union-by-rank ranks.
+    rank: Vec<u8>,
+    /// For a root: the first vertex of its component in the order (the birth vertex).
+    oldest: Vec<u32>,
+    /// For a root: the latest vertex of its component in the order.
+    latest: Vec<u32>,
+}
+
+/// Digit width of the radix sort, in bits.
+const RADIX_BITS: u32 = 11;
+/// Number of buckets per digit.
+const RADIX_BUCKETS: usize = 1 << RADIX_BITS;
+/// Number of digits covering a `u64`.
+const RADIX_PASSES: usize = 64usize.div_ceil(RADIX_BITS as usize);
+/// Below this many vertices a comparison sort beats the radix sort's histogram overhead.
+const SMALL_SORT: usize = 256;
+
+/// Map a finite `f64` to a `u64` whose unsigned order is the numeric order of the values, with
+/// `-0.0` and `0.0` mapped to the same key.
+#[inline]
+fn ordered_bits(x: f64) -> u64 {
+    let b = (x + 0.0).to_bits(); // -0.0 + 0.0 == +0.0
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | (1 << 63)
+    }
+}
+
+impl PersistenceWorkspace {
+    /// An empty workspace; buffers grow on first use.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Same as [`persistence`], reusing this workspace's buffers.
+    ///
+    /// # Errors
+    /// As [`persistence`].
+    pub fn compute(
+        &mut self,
+        graph: &Graph,
+        values: &[f64],
+        options: PersistenceOptions,
+    ) -> Result<Diagram, PersistenceError> {
+        let n = graph.n_vertices();
+        if values.len() != n {
+            return Err(PersistenceError::LengthMismatch {
+                expected: n,
+                got: values.len(),
+            });
+        }
+        if let Some((index, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(PersistenceError::NonFiniteValue { index, value });
+        }
+        self.sort_vertices(values, options.filtration);
+        let mut points = Vec::new();
+        self.sweep(graph, values, options, &mut points);
+        let mut diagram = Diagram {
+            points,
+            filtration: options.filtration,
+        };
+        diagram.sort_by_persistence();
+        Ok(diagram)
+    }
+
+    /// Fill `self.order` with the vertices in the total order and `self.position` with its inverse.
+    fn sort_vertices(&mut self, values: &[f64], filtration: Filtration) {
+        let n = values.len();
+        // Super-level: decreasing values come first, so invert the key.
+        let flip = match filtration {
+            Filtration::Superlevel => u64::MAX,
+            Filtration::Sublevel => 0,
+        };
+        self.keys.clear();
+        self.keys
+            .extend(values.iter().map(|&x| ordered_bits(x) ^ flip));
+        self.order.clear();
+        self.order.extend(0..n as u32);
+        if n < SMALL_SORT {
+            let keys = &self.keys;
+            // (key, index) is a strict total order: ties by index.
+            self.order.sort_unstable_by_key(|&v| (keys[v as usize], v));
+        } else {
+            self.radix_sort();
+        }
+        self.position.resize(n, 0);
+        for (i, &v) in self.order.iter().enumerate() {
+            self.position[v as usize] = i as u32;
+        }
+    }
+
+    /// Stable LSD radix sort of `order` by `keys` (both in index order on entry, so equal keys keep
+    /// increasing indices). Digits on which every key agrees are skipped.
+    fn radix_sort(&mut self) {
+        let n = self.keys.len();
+        let mut hist = vec![[0u32; RADIX_BUCKETS]; RADIX_PASSES];
+        for &k in &self.keys {
+            for (p, h) in hist.iter_mut().enumerate() {
+                h[((k >> (p as u32 * RADIX_BITS)) as usize) & (RADIX_BUCKETS - 1)] += 1;
+            }
+        }
+        self.keys_tmp.resize(n, 0);
+        self.order_tmp.resize(n, 0);
+        for (p, h) in hist.iter_mut().enumerate() {
+            let shift = p as u32 * RADIX_BITS;
+            let first = (self.keys[0] >> shift) as usize & (RADIX_BUCKETS - 1);
+            if h[first] as usize == n {
+                continue; // every key has the same digit here
+            }
+            let mut sum = 0u32;
+            for c in h.iter_mut() {
+                let count = *c;
+                *c = sum;
+                sum += count;
+            }
+            for (&k, &v) in self.keys.iter().zip(&self.order) {
+                let d = (k >> shift) as usize & (RADIX_BUCKETS - 1);
+                let at = h[d] as usize;
+                h[d] += 1;
+                self.keys_tmp[at] = k;
+                self.order_tmp[at] = v;
+            }
+            std::mem::swap(&mut self.keys, &mut self.keys_tmp);
+            std::mem::swap(&mut self.order, &mut self.order_tmp);
+        }
+    }
+
+    /// The union-find sweep over `self.order`, pushing every point into `points`.
+    fn sweep(
+        &mut self,
+        graph: &Graph,
+        values: &[f64],
+        options: PersistenceOptions,
+        points: &mut Vec<PersistencePoint>,
+    ) {
+        let n = values.len();
+        self.parent.resize(n, 0);
+        self.rank.resize(n, 0);
+        self.oldest.resize(n, 0);
+        self.latest.resize(n, 0);
+        let (parent, rank, oldest, latest) = (
+            &mut self.parent[..],
+            &mut self.rank[..],
+            &mut self.oldest[..],
+            &mut self.latest[..],
+        );
+        let position = &self.position[..];
+        for (i, &v) in self.order.iter().enumerate() {
+            let vi = v as usize;
+            let mut root = u32::MAX;
+            for &w in graph.neighbors(vi) {
+                if position[w as usize] as usize >= i {
+                    continue; // not swept yet (no self-loops, so never v itself)
+                }
+                let r = find(parent, w);
+                if root == u32::MAX {
+                    root = r;
+                    parent[vi] = r;
+                } else if r != root {
+                    // Elder rule: the component whose oldest vertex comes first survives.
+                    let (a, b) = (oldest[root as usize], oldest[r as usize]);
+                    let (elder, younger) = if position[a as usize] < position[b as usize] {
+                        (a, b)
+                    } else {
+                        (b, a)
+                    };
+                    points.push(PersistencePoint {
+                        birth: values[younger as usize],
+                        death: values[vi],
+                        birth_vertex: younger as usize,
+                        death_vertex: vi,
+                        essential: false,
+                    });
+                    // Union by rank; the new root remembers the elder.
+                    let (ra, rb) = (rank[root as usize], rank[r as usize]);
+                    let new_root = if ra < rb {
+                        parent[root as usize] = r;
+                        r
+                    } else {
+                        parent[r as usize] = root;
+                        if ra == rb {
+                            rank[root as usize] = ra.saturating_add(1);
+                        }
+                        root
+                    };
+                    oldest[new_root as usize] = elder;
+                    root = new_root;
+                }
+            }
+            if root == u32::MAX {
+                // A local maximum of the order: a new component.
+                parent[vi] = v;
+                rank[vi] = 0;
+                oldest[vi] = v;
+                root = v;
+            }
+            latest[root as usize] = v;
+        }
+        // One essential class per remaining root, in order of their birth so the pre-sort order is
+        // deterministic (the final sort is anyway).
+        let infinite = match options.filtration {
+            Filtration::Superlevel => f64::NEG_INFINITY,
+            Filtration::Sublevel => f64::INFINITY,
+        };
+        for &v in &self.order {
+            let vi = v as usize;
+            if parent[vi] != v {
+                continue;
+            }
+            let (b, d) = (oldest[vi] as usize, latest[vi] as usize);
+            points.push(PersistencePoint {
+                birth: values[b],
+                death: match options.essential {
+                    Essential::Paired => values[d],
+                    Essential::Infinite => infinite,
+                },
+                birth_vertex: b,
+                death_vertex: d,
+                essential: true,
+            });
+        }
+    }
+}
+
+/// Root of `x` with path halving.
+#[inline]
+fn find(parent: &mut [u32], mut x: u32) -> u32 {
+    loop {
+        let p = parent[x as usize];
+        if p == x {
+            return x;
+        }
+        let gp = parent[p as usize];
+        parent[x as usize] = gp;
+        x = gp;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference::{local_maxima_count, persistence_brute_force};
+
+    fn pt(birth: f64, death: f64, bv: usize, dv: usize, essential: bool) -> PersistencePoint {
+        PersistencePoint {
+            birth,
+            death,
+            birth_vertex: bv,
+            death_vertex: dv,
+            essential,
+        }
+    }
+
+    fn path(n: usize) -> Graph {
+        let edges: Vec<[usize; 2]> = (1..n).map(|i| [i - 1, i]).collect();
+        Graph::from_edges(n, &edges).unwrap()
+    }
+
+    const SUPER: PersistenceOptions = PersistenceOptions {
+        filtration: Filtration::Superlevel,
+        essential: Essential::Paired,
+    };
+
+    fn check_against_reference(g: &Graph, f: &[f64], options: PersistenceOptions) -> Diagram {
+        let d = persistence(g, f, options).unwrap();
+        assert_eq!(d, persistence_brute_force(g, f, options).unwrap());
+        d
+    }
+
+    #[test]
+    fn path_with_two_peaks() {
+        // 0 - 1 - 2 - 3 - 4 with values 1, 5, 2, 4, 0: peaks at 1 (5) and 3 (4), saddle at 2.
+        let g = path(5);
+        let f = [1.0, 5.0, 2.0, 4.0, 0.0];
+        let d = check_against_reference(&g, &f, SUPER);
+        assert_eq!(d.filtration, Filtration::Superlevel);
+        assert_eq!(
+            d.points,
+            vec![pt(5.0, 0.0, 1, 4, true), pt(4.0, 2.0, 3, 2, false)]
+        );
+    }
+
+    #[test]
+    fn single_peak_has_only_the_essential_point() {
+        let g = path(4);
+        let f = [0.0, 1.0, 2.0, 3.0];
+        let d = check_against_reference(&g, &f, SUPER);
+        assert_eq!(d.points, vec![pt(3.0, 0.0, 3, 0, true)]);
+    }
+
+    #[test]
+    fn plateau_ties_are_broken_by_index() {
+        // All equal: vertex 0 comes first, so it is the only maximum and the last vertex (3) kills it.
+        let g = path(4);
+        let d = check_against_reference(&g, &[2.0; 4], SUPER);
+        assert_eq!(d.points, vec![pt(2.0, 2.0, 0, 3, true)]);
+        // Plateau peak at 1 and 2 (value 3), a second plateau peak at 4, 5 (value 3) separated by 3.
+        let g = path(7);
+        let f = [0.0, 3.0, 3.0, 1.0, 3.0, 3.0, 0.0];
+        let d = check_against_reference(&g, &f, SUPER);
+        // Order: 1, 2, 4, 5, 3, 0, 6. Maxima: 1 and 4; 4 dies at 3 (value 1); the essential one at 6.
+        assert_eq!(
+            d.points,
+            vec![pt(3.0, 0.0, 1, 6, true), pt(3.0, 1.0, 4, 3, false)]
+        );
+    }
+
+    #[test]
+    fn zero_persistence_points_are_kept() {
+        // All values equal on the path 0 - 1 - 2: the order is 0, 1, 2 and only 0 is a maximum.
+        let g = path(3);
+        let f = [1.0, 1.0, 1.0];
+        let d = check_against_reference(&g, &f, SUPER);
+        assert_eq!(d.len(), 1);
+        // On the path 0 - 2 - 1 the order is still 0, 1, 2, but now 1 has no earlier neighbour: two
+        // maxima, and 1 dies at 2 with zero persistence.
+        let g = Graph::from_edges(3, &[[0, 2], [2, 1]]).unwrap();
+        let d = check_against_reference(&g, &f, SUPER);
+        assert_eq!(
+            d.points,
+            vec![pt(1.0, 1.0, 0, 2, true), pt(1.0, 1.0, 1, 2, false)]
+        );
+        assert_eq!(d.len(), local_maxima_count(&g, &f).unwrap());
+    }
+
+    #[test]
+    fn negative_zero_ties_with_zero() {
+        let g = path(2);
+        let d = check_against_reference(&g, &[-0.0, 0.0], SUPER);
+        assert_eq!(d.points[0].birth_vertex, 0);
+        let d = check_against_reference(&g, &[0.0, -0.0], SUPER);
+        assert_eq!(d.points[0].birth_vertex, 0);
+    }
+
+    #[test]
+    fn disconnected_graph_and_isolated_vertices() {
+        // Components {0, 1, 2}, {3, 4}, and the isolated vertex 5.
+        let g = Graph::from_edges(6, &[[0, 1], [1, 2], [3, 4]]).unwrap();
+        let f = [3.0, 1.0, 2.0, 0.5, 4.0, 7.0];
+        let d = check_against_reference(&g, &f, SUPER);
+        assert_eq!(
+            d.points,
+            vec![
+                pt(4.0, 0.5, 4, 3, true),
+                pt(3.0, 1.0, 0, 1, true),
+                pt(2.0, 1.0, 2, 1, false),
+                pt(7.0, 7.0, 5, 5, true),
+            ]
+        );
+        let inf = PersistenceOptions {
+            essential: Essential::Infinite,
+            ..SUPER
+        };
+        let d = check_against_reference(&g, &f, inf);
+        let mut essential: Vec<_> = d.points.iter().filter(|p| p.essential).collect();
+        essential.sort_by_key(|p| p.birth_vertex);
+        assert_eq!(essential.len(), 3);
+        for (p, (bv, dv)) in essential.iter().zip([(0, 1), (4, 3), (5, 5)]) {
+            assert_eq!((p.birth_vertex, p.death_vertex), (bv, dv));
+            assert_eq!(p.death, f64::NEG_INFINITY);
+        }
+        // Infinite points are the most persistent, in birth-vertex order.
+        assert!(d.points[..3].iter().all(|p| p.essential));
+        assert_eq!(d.points[3], pt(2.0, 1.0, 2, 1, false));
+    }
+
+    #[test]
+    fn sublevel_is_superlevel_of_the_negation() {
+        let g = path(5);
+        let f = [1.0, 5.0, 2.0, 4.0, 0.0];
+        let sub = PersistenceOptions {
+            filtration: Filtration::Sublevel,
+            essential: Essential::Paired,
+        };
+        let d = check_against_reference(&g, &f, sub);
+        assert_eq!(d.filtration, Filtration::Sublevel);
+        // Minima at 0 (value 1) and 4 (value 0), separated by the maximum... path: 1 5 2 4 0.
+        // Order: 4 (0), 0 (1), 2 (2), 3 (4), 1 (5). Minima: 4, 0, 2. 2 merges with 4 at 3; 0 with 4 at 1.
+        assert_eq!(
+            d.points,
+            vec![
+                pt(0.0, 5.0, 4, 1, true),
+                pt(1.0, 5.0, 0, 1, false),
+                pt(2.0, 4.0, 2, 3, false),
+            ]
+        );
+        let neg: Vec<f64> = f.iter().map(|x| -x).collect();
+        let s = persistence(&g, &neg, SUPER).unwrap();
+        assert_eq!(s.len(), d.len());
+        for (a, b) in s.points.iter().zip(&d.points) {
+            assert_eq!((a.birth, a.death), (-b.birth, -b.death));
+            assert_eq!(
+                (a.birth_vertex, a.death_vertex),
+                (b.birth_vertex, b.death_vertex)
+            );
+        }
+        let inf = PersistenceOptions {
+            filtration: Filtration::Sublevel,
+            essential: Essential::Infinite,
+        };
+        let d = check_against_reference(&g, &f, inf);
+        assert_eq!(d.points[0].death, f64::INFINITY);
+    }
+
+    #[test]
+    fn errors_name_the_fault() {
+        let g = path(3);
+        assert_eq!(
+            persistence(&g, &[1.0, 2.0], SUPER).unwrap_err(),
+            PersistenceError::LengthMismatch {
+                expected: 3,
+                got: 2
+            }
+        );
+        let err = persistence(&g, &[1.0, f64::NAN, 0.0], SUPER).unwrap_err();
+        assert!(matches!(
+            err,
+            PersistenceError::NonFiniteValue { index: 1, value } if value.is_nan()
+        ));
+        assert_eq!(
+            persistence(&g, &[1.0, 0.0, f64::INFINITY], SUPER).unwrap_err(),
+            PersistenceError::NonFiniteValue {
+                index: 2,
+                value: f64::INFINITY
+            }
+        );
+        let empty = Graph::from_edges(0, &[]).unwrap();
+        assert!(persistence(&empty, &[], SUPER).unwrap().is_empty());
+    }
+
+    #[test]
+    fn radix_sort_matches_comparison_sort_and_workspace_is_reusable() {
+        // Large enough for the radix path, with many ties, negative values and both zeros.
+        let n = 3000;
+        let f: Vec<f64> = (0..n)
+            .map(|i| {
+                let x = ((i * 7919) % 23) as f64 - 11.0;
+                if i % 5 == 0 {
+                    x * 1e-300
+                } else if i % 7 == 0 {
+                    -0.0
+                } else {
+                    x * 1.5
+                }
+            })
+            .collect();
+        let edges: Vec<[usize; 2]> = (0..n)
+            .flat_map(|i| [[i, (i * 31 + 7) % n], [i, (i + 1) % n]])
+            .collect();
+        let g = Graph::from_edges(n, &edges).unwrap();
+        let mut ws = PersistenceWorkspace::new();
+        for filtration in [Filtration::Superlevel, Filtration::Sublevel] {
+            let options = PersistenceOptions {
+                filtration,
+                essential: Essential::Paired,
+            };
+            ws.sort_vertices(&f, filtration);
+            let mut expected: Vec<u32> = (0..n as u32).collect();
+            let key = |v: u32| match filtration {
+                Filtration::Superlevel => -f[v as usize],
+                Filtration::Sublevel => f[v as usize],
+            };
+            expected.sort_by(|&a, &b| key(a).partial_cmp(&key(b)).unwrap().then(a.cmp(&b)));
+            assert_eq!(ws.order, expected);
+            let d = ws.compute(&g, &f, options).unwrap();
+            let signed: Vec<f64> = match filtration {
+                Filtration::Superlevel => f.clone(),
+                Filtration::Sublevel => f.iter().map(|x| -x).collect(),
+            };
+            assert_eq!(d.len(), local_maxima_count(&g, &signed).unwrap());
+            // Reuse on a smaller graph, then again on the large one: same answer.
+            let small = path(4);
+            ws.compute(&small, &[0.0, 2.0, 1.0, 3.0], options).unwrap();
+            assert_eq!(ws.compute(&g, &f, options).unwrap(), d);
+            assert_eq!(persistence(&g, &f, options).unwrap(), d);
+        }
+    }
+}
