@@ -1,1 +1,235 @@
-//! (being written)
+//! Exact bottleneck and p-Wasserstein distances between persistence diagrams, with their matchings.
+//!
+//! A diagram is a slice of points `[birth, death]`, in either orientation (`birth > death` for
+//! super-level diagrams, `birth < death` for sub-level ones): the ground metrics are symmetric, so
+//! both work. Two diagrams `A` (n points) and `B` (m points) are compared through bijections of the
+//! *diagonal-augmented* diagrams `A ∪ proj(B)` and `B ∪ proj(A)`, in which every point may be matched
+//! to the diagonal Δ (the paper's Eq. 2-3):
+//!
+//! * [`bottleneck`] — `d_B(A, B) = min_μ max_x ||x - μ(x)||_∞`, point-to-diagonal distance
+//!   `|b - d| / 2`; equal to gudhi's `bottleneck_distance(A, B, 0)` (its exact mode).
+//! * [`wasserstein`] — `W_{p,q}(A, B) = (min_μ Σ_x ||x - μ(x)||_q^p)^{1/p}` with ground metric `L_q`
+//!   (`q = internal_p ∈ [1, ∞]`), point-to-diagonal distance `|b - d| / 2 · 2^{1/q}` (the `L_q`
+//!   distance to the orthogonal projection `((b+d)/2, (b+d)/2)`, see [`diagonal_projection`]); equal
+//!   to gudhi's `wasserstein_distance(A, B, order=p, internal_p=q)`.
+//!
+//! ## Infinite points
+//! A point with an infinite death (an essential class reported as in
+//! [`Essential::Infinite`](crate::Essential::Infinite)) can only be matched to a point with the same
+//! infinite death, at ground distance `|birth - birth'|` — gudhi's convention. Those points are matched
+//! among themselves, per sign of infinity, by the optimal 1-D matching (sort by birth, pair in order).
+//! If the two diagrams have different numbers of points at `+∞` (or at `-∞`), the distance is `+∞`,
+//! and the extra points appear in the matching paired with the diagonal at cost `+∞`.
+//! A NaN coordinate or an infinite birth is [`PersistenceError::InvalidPoint`].
+//!
+//! ## Matchings
+//! Every result carries a [`Matching`]: each point of `A` and each point of `B` appears in exactly one
+//! [`MatchPair`], either with a point of the other diagram or with the diagonal (`None`); pairs of two
+//! diagonal copies are not listed. Pairs are listed with the points of `A` in index order, then the
+//! unmatched points of `B` in index order.
+//!
+//! ## Why hand-written
+//! No Rust crate computes matchings between persistence diagrams with the diagonal (general assignment
+//! crates such as `pathfinding`'s Kuhn-Munkres are dense `O(N^3)` on the augmented `(n+m)²` matrix and
+//! know nothing of the geometry). The algorithms follow the standard references: Efrat, Itai, Katz,
+//! *Geometry helps in bottleneck matching and related problems* (Algorithmica 2001) and Kerber,
+//! Morozov, Nigmetov, *Geometry helps to compare persistence diagrams* (ALENEX 2016, JEA 2017; its Hera
+//! library is what gudhi uses), with a static 2-d tree (`kdtree.rs`) for the range and
+//! nearest-neighbour queries. See [`bottleneck`](mod@bottleneck) and [`wasserstein`](mod@wasserstein)
+//! for the algorithms and their guarantees; [`reference`] holds brute-force versions for tests.
+
+pub mod bottleneck;
+mod kdtree;
+pub mod reference;
+pub mod wasserstein;
+
+pub use bottleneck::bottleneck;
+pub use wasserstein::wasserstein;
+
+use crate::PersistenceError;
+
+/// One pair of a matching between diagrams `a` and `b`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MatchPair {
+    /// Index of the point of `a`, or `None` for the diagonal.
+    pub a: Option<usize>,
+    /// Index of the point of `b`, or `None` for the diagonal.
+    pub b: Option<usize>,
+    /// Ground distance of the pair (L-infinity for the bottleneck, `L_q` for Wasserstein; to the
+    /// diagonal: the distance to the diagonal). Not raised to the power `p`.
+    pub cost: f64,
+}
+
+/// A matching of the diagonal-augmented diagrams: every point of `a` and of `b` appears exactly once.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Matching {
+    /// The pairs (see the [module docs](self) for their order).
+    pub pairs: Vec<MatchPair>,
+}
+
+impl Matching {
+    /// Whether every index `0..n_a` of `a` and `0..n_b` of `b` appears exactly once, no pair is
+    /// diagonal-diagonal and no index is out of range. `O(n_a + n_b + pairs)`.
+    pub fn is_valid(&self, n_a: usize, n_b: usize) -> bool {
+        let mut seen_a = vec![false; n_a];
+        let mut seen_b = vec![false; n_b];
+        for p in &self.pairs {
+            if p.a.is_none() && p.b.is_none() {
+                return false;
+            }
+            if let Some(i) = p.a {
+                if i >= n_a || seen_a[i] {
+                    return false;
+                }
+                seen_a[i] = true;
+            }
+            if let Some(j) = p.b {
+                if j >= n_b || seen_b[j] {
+                    return false;
+                }
+                seen_b[j] = true;
+            }
+        }
+        seen_a.iter().all(|&s| s) && seen_b.iter().all(|&s| s)
+    }
+}
+
+/// Result of [`bottleneck`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct BottleneckResult {
+    /// `d_B(a, b)`.
+    pub distance: f64,
+    /// An optimal matching: every pair has `cost <= distance`.
+    pub matching: Matching,
+    /// A pair of the matching realising the distance (`cost == distance`); `None` for two empty
+    /// diagrams. Among several, the first in matching order.
+    pub critical: Option<MatchPair>,
+}
+
+/// Result of [`wasserstein`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct WassersteinResult {
+    /// `W_{p,q}(a, b) = cost^{1/p}`.
+    pub distance: f64,
+    /// `Σ_pairs cost^p`, the optimal transport cost.
+    pub cost: f64,
+    /// An optimal matching.
+    pub matching: Matching,
+}
+
+/// The orthogonal projection `((b+d)/2, (b+d)/2)` of a point onto the diagonal: its nearest
+/// diagonal point in every `L_q` metric.
+pub fn diagonal_projection(p: [f64; 2]) -> [f64; 2] {
+    let m = 0.5 * (p[0] + p[1]);
+    [m, m]
+}
+
+/// L-infinity distance of a point to the diagonal, `|b - d| / 2`.
+#[inline]
+pub(crate) fn diag_linf(p: [f64; 2]) -> f64 {
+    0.5 * (p[0] - p[1]).abs()
+}
+
+/// L-infinity distance between two finite points.
+#[inline]
+pub(crate) fn linf(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).abs().max((a[1] - b[1]).abs())
+}
+
+/// A diagram split into its finite points and its points at `+∞` / `-∞` death (indices).
+pub(crate) struct Split {
+    pub finite: Vec<usize>,
+    pub pos_inf: Vec<usize>,
+    pub neg_inf: Vec<usize>,
+}
+
+/// Validate a diagram and split it. `InvalidPoint` on NaN or infinite birth.
+pub(crate) fn split(d: &[[f64; 2]]) -> Result<Split, PersistenceError> {
+    let mut s = Split {
+        finite: Vec::with_capacity(d.len()),
+        pos_inf: Vec::new(),
+        neg_inf: Vec::new(),
+    };
+    for (index, p) in d.iter().enumerate() {
+        if p[0].is_nan() || p[1].is_nan() || p[0].is_infinite() {
+            return Err(PersistenceError::InvalidPoint {
+                index,
+                birth: p[0],
+                death: p[1],
+            });
+        }
+        if p[1] == f64::INFINITY {
+            s.pos_inf.push(index);
+        } else if p[1] == f64::NEG_INFINITY {
+            s.neg_inf.push(index);
+        } else {
+            s.finite.push(index);
+        }
+    }
+    Ok(s)
+}
+
+/// Optimal 1-D matching of the infinite points `ia` of `a` with `ib` of `b` (same sign of infinity):
+/// sort both by birth and pair in order, cost `|birth - birth'|`; extra points go to the diagonal at
+/// cost `+∞`. Optimal for every order `p >= 1` and for the bottleneck.
+pub(crate) fn match_essential(
+    a: &[[f64; 2]],
+    ia: &[usize],
+    b: &[[f64; 2]],
+    ib: &[usize],
+    out: &mut Vec<MatchPair>,
+) {
+    let mut sa = ia.to_vec();
+    let mut sb = ib.to_vec();
+    sa.sort_by(|&x, &y| a[x][0].total_cmp(&a[y][0]).then(x.cmp(&y)));
+    sb.sort_by(|&x, &y| b[x][0].total_cmp(&b[y][0]).then(x.cmp(&y)));
+    let k = sa.len().min(sb.len());
+    for t in 0..k {
+        out.push(MatchPair {
+            a: Some(sa[t]),
+            b: Some(sb[t]),
+            cost: (a[sa[t]][0] - b[sb[t]][0]).abs(),
+        });
+    }
+    for &x in &sa[k..] {
+        out.push(MatchPair {
+            a: Some(x),
+            b: None,
+            cost: f64::INFINITY,
+        });
+    }
+    for &y in &sb[k..] {
+        out.push(MatchPair {
+            a: None,
+            b: Some(y),
+            cost: f64::INFINITY,
+        });
+    }
+}
+
+/// Put pairs in the documented order: pairs with a point of `a` by that index, then the rest by `b`.
+pub(crate) fn sort_pairs(pairs: &mut [MatchPair]) {
+    pairs.sort_by_key(|p| match (p.a, p.b) {
+        (Some(i), _) => (0usize, i),
+        (None, Some(j)) => (1, j),
+        (None, None) => (2, 0),
+    });
+}
+
+/// Deterministic SplitMix64 generator for pivot sampling.
+pub(crate) struct SplitMix(pub u64);
+
+impl SplitMix {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `0..n` (`n > 0`), up to a negligible modulo bias.
+    pub fn below(&mut self, n: u64) -> u64 {
+        self.next_u64() % n
+    }
+}

@@ -1,0 +1,308 @@
+//! A static 2-d tree over diagram points with deletion, for the geometric queries of the matchers.
+//!
+//! The tree is implicit: the points are permuted so that the node covering positions `[lo, hi)` stores
+//! its splitting point at `mid = (lo + hi) / 2`, its left subtree on `[lo, mid)` and its right subtree
+//! on `[mid + 1, hi)`. Every node keeps its bounding box, the number of still-alive points below it
+//! and an optional per-subtree maximum of an auxiliary value. Build `O(n log n)`, memory `O(n)`.
+//!
+//! Queries used by the distances:
+//! * report-and-delete every alive point within L-infinity radius `r` (bottleneck BFS),
+//! * find one alive point within L-infinity radius `r` (bottleneck DFS),
+//! * the `k` nearest points in a caller-given metric (Wasserstein candidate edges),
+//! * a pruned traversal with a caller-given box predicate (Wasserstein optimality certificate).
+//!
+//! Comparisons with `r` use the same floating-point expressions as the bottleneck candidate values
+//! (`|x - x'|`), and box pruning relies on the monotonicity of rounded subtraction, so a point is
+//! reported exactly when its computed coordinate differences are `<= r`.
+
+/// The tree; positions (`0..len`) index the permuted points.
+pub(crate) struct KdTree {
+    /// Points in tree order.
+    pub pts: Vec<[f64; 2]>,
+    /// Caller ids of the points in tree order.
+    pub ids: Vec<usize>,
+    bmin: Vec<[f64; 2]>,
+    bmax: Vec<[f64; 2]>,
+    alive_count: Vec<u32>,
+    alive: Vec<bool>,
+    aux: Vec<f64>,
+    aux2: Vec<f64>,
+}
+
+impl KdTree {
+    /// Build over `(id, point)` pairs.
+    pub fn new(items: Vec<(usize, [f64; 2])>) -> KdTree {
+        let n = items.len();
+        let mut items = items;
+        let mut t = KdTree {
+            pts: Vec::new(),
+            ids: Vec::new(),
+            bmin: vec![[0.0; 2]; n],
+            bmax: vec![[0.0; 2]; n],
+            alive_count: vec![0; n],
+            alive: vec![true; n],
+            aux: Vec::new(),
+            aux2: Vec::new(),
+        };
+        build(&mut items, 0, &mut t.bmin, &mut t.bmax, &mut t.alive_count);
+        t.ids = items.iter().map(|x| x.0).collect();
+        t.pts = items.iter().map(|x| x.1).collect();
+        t
+    }
+
+    /// Make every point alive again. `O(n)`.
+    pub fn revive_all(&mut self) {
+        self.alive.iter_mut().for_each(|a| *a = true);
+        fill_counts(&mut self.alive_count, 0, self.pts.len());
+    }
+
+    /// Delete the point at position `p` (no-op if already deleted). `O(log n)`.
+    pub fn remove(&mut self, p: usize) {
+        if !self.alive[p] {
+            return;
+        }
+        self.alive[p] = false;
+        let (mut lo, mut hi) = (0, self.pts.len());
+        loop {
+            let mid = (lo + hi) / 2;
+            self.alive_count[mid] -= 1;
+            if p == mid {
+                return;
+            }
+            if p < mid {
+                hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+        }
+    }
+
+    /// Delete and append to `out` (as positions) every alive point `x` with
+    /// `|x0 - c0| <= r` and `|x1 - c1| <= r`.
+    pub fn take_within_linf(&mut self, c: [f64; 2], r: f64, out: &mut Vec<usize>) {
+        let start = out.len();
+        self.collect_linf(0, self.pts.len(), c, r, out);
+        for &p in &out[start..] {
+            self.remove(p);
+        }
+    }
+
+    /// Position of one alive point within L-infinity radius `r` of `c` (not deleted), if any.
+    pub fn find_within_linf(&self, c: [f64; 2], r: f64) -> Option<usize> {
+        self.find_rec(0, self.pts.len(), c, r)
+    }
+
+    fn find_rec(&self, lo: usize, hi: usize, c: [f64; 2], r: f64) -> Option<usize> {
+        if lo >= hi {
+            return None;
+        }
+        let mid = (lo + hi) / 2;
+        if self.alive_count[mid] == 0 {
+            return None;
+        }
+        let (a, b) = (self.bmin[mid], self.bmax[mid]);
+        if c[0] - b[0] > r || a[0] - c[0] > r || c[1] - b[1] > r || a[1] - c[1] > r {
+            return None;
+        }
+        if self.alive[mid] {
+            let x = self.pts[mid];
+            if (x[0] - c[0]).abs() <= r && (x[1] - c[1]).abs() <= r {
+                return Some(mid);
+            }
+        }
+        self.find_rec(lo, mid, c, r)
+            .or_else(|| self.find_rec(mid + 1, hi, c, r))
+    }
+
+    fn collect_linf(&self, lo: usize, hi: usize, c: [f64; 2], r: f64, out: &mut Vec<usize>) {
+        if lo >= hi {
+            return;
+        }
+        let mid = (lo + hi) / 2;
+        if self.alive_count[mid] == 0 {
+            return;
+        }
+        let (a, b) = (self.bmin[mid], self.bmax[mid]);
+        // Prune when every point of the box is provably farther than r on some axis.
+        if c[0] - b[0] > r || a[0] - c[0] > r || c[1] - b[1] > r || a[1] - c[1] > r {
+            return;
+        }
+        if self.alive[mid] {
+            let x = self.pts[mid];
+            if (x[0] - c[0]).abs() <= r && (x[1] - c[1]).abs() <= r {
+                out.push(mid);
+            }
+        }
+        self.collect_linf(lo, mid, c, r, out);
+        self.collect_linf(mid + 1, hi, c, r, out);
+    }
+
+    /// Set the auxiliary values (indexed by position) whose subtree maxima [`KdTree::visit`] reports.
+    pub fn set_aux(&mut self, vals: Vec<f64>, vals2: Vec<f64>) {
+        let n = self.pts.len();
+        self.aux = vec![f64::NEG_INFINITY; n];
+        self.aux2 = vec![f64::NEG_INFINITY; n];
+        aux_max(&vals, &vals2, &mut self.aux, &mut self.aux2, 0, n);
+    }
+
+    /// Traverse the tree: `enter(bmin, bmax, aux_max, aux2_max)` returns whether to descend into a
+    /// subtree, `point(position)` is called for every point of an entered node. Requires
+    /// [`KdTree::set_aux`].
+    pub fn visit<E, P>(&self, enter: &mut E, point: &mut P)
+    where
+        E: FnMut([f64; 2], [f64; 2], f64, f64) -> bool,
+        P: FnMut(usize),
+    {
+        self.visit_rec(0, self.pts.len(), enter, point);
+    }
+
+    fn visit_rec<E, P>(&self, lo: usize, hi: usize, enter: &mut E, point: &mut P)
+    where
+        E: FnMut([f64; 2], [f64; 2], f64, f64) -> bool,
+        P: FnMut(usize),
+    {
+        if lo >= hi {
+            return;
+        }
+        let mid = (lo + hi) / 2;
+        if !enter(
+            self.bmin[mid],
+            self.bmax[mid],
+            self.aux[mid],
+            self.aux2[mid],
+        ) {
+            return;
+        }
+        point(mid);
+        self.visit_rec(lo, mid, enter, point);
+        self.visit_rec(mid + 1, hi, enter, point);
+    }
+
+    /// The `k` nearest positions to `c` under `dist` (with `box_lb(bmin, bmax)` a lower bound of
+    /// `dist` over a box), nearest first, ties by position.
+    pub fn knn<D, B>(
+        &self,
+        c: [f64; 2],
+        k: usize,
+        dist: &D,
+        box_lb: &B,
+        out: &mut Vec<(f64, usize)>,
+    ) where
+        D: Fn([f64; 2], [f64; 2]) -> f64,
+        B: Fn([f64; 2], [f64; 2], [f64; 2]) -> f64,
+    {
+        out.clear();
+        if k == 0 {
+            return;
+        }
+        self.knn_rec(0, self.pts.len(), c, k, dist, box_lb, out);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn knn_rec<D, B>(
+        &self,
+        lo: usize,
+        hi: usize,
+        c: [f64; 2],
+        k: usize,
+        dist: &D,
+        box_lb: &B,
+        out: &mut Vec<(f64, usize)>,
+    ) where
+        D: Fn([f64; 2], [f64; 2]) -> f64,
+        B: Fn([f64; 2], [f64; 2], [f64; 2]) -> f64,
+    {
+        if lo >= hi {
+            return;
+        }
+        let mid = (lo + hi) / 2;
+        if out.len() == k && box_lb(c, self.bmin[mid], self.bmax[mid]) > out[k - 1].0 {
+            return;
+        }
+        let d = dist(c, self.pts[mid]);
+        if out.len() < k || d < out[k - 1].0 {
+            let at = out.partition_point(|e| e.0 <= d);
+            out.insert(at, (d, mid));
+            out.truncate(k);
+        }
+        // Descend first into the child on c's side of the split.
+        let axis = split_axis(self.bmin[mid], self.bmax[mid]);
+        let go_left_first = c[axis] <= self.pts[mid][axis];
+        if go_left_first {
+            self.knn_rec(lo, mid, c, k, dist, box_lb, out);
+            self.knn_rec(mid + 1, hi, c, k, dist, box_lb, out);
+        } else {
+            self.knn_rec(mid + 1, hi, c, k, dist, box_lb, out);
+            self.knn_rec(lo, mid, c, k, dist, box_lb, out);
+        }
+    }
+}
+
+fn split_axis(a: [f64; 2], b: [f64; 2]) -> usize {
+    if b[1] - a[1] > b[0] - a[0] {
+        1
+    } else {
+        0
+    }
+}
+
+fn build(
+    items: &mut [(usize, [f64; 2])],
+    offset: usize,
+    bmin: &mut [[f64; 2]],
+    bmax: &mut [[f64; 2]],
+    count: &mut [u32],
+) {
+    let n = items.len();
+    if n == 0 {
+        return;
+    }
+    let mut a = [f64::INFINITY; 2];
+    let mut b = [f64::NEG_INFINITY; 2];
+    for it in items.iter() {
+        for k in 0..2 {
+            a[k] = a[k].min(it.1[k]);
+            b[k] = b[k].max(it.1[k]);
+        }
+    }
+    let mid = n / 2;
+    let axis = split_axis(a, b);
+    items.select_nth_unstable_by(mid, |x, y| {
+        x.1[axis].total_cmp(&y.1[axis]).then(x.0.cmp(&y.0))
+    });
+    bmin[offset + mid] = a;
+    bmax[offset + mid] = b;
+    count[offset + mid] = n as u32;
+    let (left, rest) = items.split_at_mut(mid);
+    build(left, offset, bmin, bmax, count);
+    build(&mut rest[1..], offset + mid + 1, bmin, bmax, count);
+}
+
+fn fill_counts(count: &mut [u32], lo: usize, hi: usize) {
+    if lo >= hi {
+        return;
+    }
+    let mid = (lo + hi) / 2;
+    count[mid] = (hi - lo) as u32;
+    fill_counts(count, lo, mid);
+    fill_counts(count, mid + 1, hi);
+}
+
+fn aux_max(
+    vals: &[f64],
+    vals2: &[f64],
+    out: &mut [f64],
+    out2: &mut [f64],
+    lo: usize,
+    hi: usize,
+) -> (f64, f64) {
+    if lo >= hi {
+        return (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    }
+    let mid = (lo + hi) / 2;
+    let l = aux_max(vals, vals2, out, out2, lo, mid);
+    let r = aux_max(vals, vals2, out, out2, mid + 1, hi);
+    out[mid] = vals[mid].max(l.0).max(r.0);
+    out2[mid] = vals2[mid].max(l.1).max(r.1);
+    (out[mid], out2[mid])
+}

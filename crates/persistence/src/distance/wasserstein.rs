@@ -1,0 +1,490 @@
+//! Exact p-Wasserstein distance with ground metric `L_q`: a sparse min-cost assignment with
+//! shortest augmenting paths, certified optimal on the full problem through its dual.
+//!
+//! # The problem
+//! For finite diagrams `A` (n points) and `B` (m points), with `c_ij = ||a_i - b_j||_q^p`,
+//! `d_i = dist_q(a_i, Δ)^p`, `e_j = dist_q(b_j, Δ)^p`, the diagonal-augmented assignment problem is
+//! `min over partial matchings M of A and B of Σ_{(i,j)∈M} c_ij + Σ_{i unmatched} d_i + Σ_{j unmatched} e_j`
+//! (the `(n+m)²` augmented matrix of the usual reduction, with all diagonal copies collapsed: a
+//! diagonal copy is only ever used by its own point, and diagonal-diagonal pairs cost 0).
+//! Subtracting `e_j` from every column turns it into a *rectangular* assignment: every row `i` takes
+//! exactly one column, either a point `j` at cost `c'_ij = c_ij - e_j` or its private dummy column at
+//! cost `d_i`; columns are used at most once; the optimum plus `Σ_j e_j` is the transport cost.
+//! Only pairs with `c_ij < d_i + e_j` can help (otherwise sending both points to the diagonal is no
+//! worse), so the problem is restricted to those pairs `E+` without changing its optimum.
+//!
+//! # The algorithm
+//! 1. Candidate edges: for every point, its 8 nearest neighbours in the other diagram (2-d tree, `L_q`
+//!    metric), kept if in `E+`. Small problems (`n m <= 40 000`) take all of `E+` instead.
+//! 2. Successive shortest augmenting paths (the rectangular Jonker-Volgenant scheme of Crouse, *On
+//!    implementing 2D rectangular assignment algorithms*, IEEE TAES 2016, as in scipy's
+//!    `linear_sum_assignment`), one Dijkstra per row over the sparse reduced costs with a binary
+//!    heap. Every matched row has a free dummy column, so paths stay short.
+//! 3. Certificate: the solver returns duals `u` (rows), `v` (columns, `v <= 0`, `v = 0` on free
+//!    columns) with `c'_ij - u_i - v_j >= 0` on the candidate edges and `= 0` on the matching. The dual
+//!    is checked on *every* pair of `E+` with a 2-d tree over `B` whose nodes carry the maxima of
+//!    `v_j + e_j` and of `e_j`: a subtree is skipped when the `L_q` distance from `a_i` to its box
+//!    already rules out both `c_ij < u_i + v_j + e_j` and `c_ij < d_i + e_j`. Violated pairs are added
+//!    to the candidate set and the problem is solved again, until none is left.
+//!
+//! # What "exact" means
+//! When the certificate passes, every pair of the full problem has reduced cost `>= -τ` with
+//! `τ = 1e-12 · max(d_i, e_j)`, and the matching is tight; by weak duality the returned cost is within
+//! `n τ` of the true optimum of the problem with the computed (rounded) costs — i.e. optimal up to
+//! floating-point rounding — and the returned matching realises it. Nothing is approximated by a
+//! tolerance on the answer (unlike auction algorithms such as Hera's, whose `delta` is a relative error
+//! bound).
+//!
+//! Cost: `O(N K log N)` to build candidates (`N = n + m`, `K = 8`), one Dijkstra per row (in practice
+//! a few heap operations each), `O(N log N)`-ish per certificate pass on diagrams whose points are
+//! mostly near the diagonal; worst case (all points far from the diagonal and from each other)
+//! degrades towards the dense `O(N^2 log N)` per pass.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use super::kdtree::KdTree;
+use super::{match_essential, sort_pairs, split, MatchPair, Matching, WassersteinResult};
+use crate::PersistenceError;
+
+const NONE: usize = usize::MAX;
+const DENSE_LIMIT: usize = 40_000;
+const K_NEIGHBOURS: usize = 8;
+
+/// p-Wasserstein distance `W_{p,q}(a, b) = (min_μ Σ_x ||x - μ(x)||_q^p)^{1/p}` between two diagrams,
+/// with an optimal matching.
+///
+/// Inputs: `a` (n x 2), `b` (m x 2) points `[birth, death]` (either orientation, deaths may be `±∞`,
+/// see the [module docs](super)); `order = p` in `[1, ∞)`; `internal_p = q` in `[1, ∞]`. The distance
+/// of a point to the diagonal is `|b - d| / 2 · 2^{1/q}`. Output: `distance = cost^{1/p}`,
+/// `cost = Σ_pairs cost^p` (`+∞` when the numbers of infinite points differ, `0` for two empty
+/// diagrams), and the matching, whose pair costs are `L_q` distances.
+///
+/// Cost: see the [module docs](self); about `O(N log N)` for diagrams of noisy functions.
+///
+/// # Errors
+/// [`PersistenceError::InvalidArgument`] if `order < 1`, `order` is not finite (use
+/// [`bottleneck`](super::bottleneck) for `p = ∞`), or `internal_p < 1` (or NaN);
+/// [`PersistenceError::InvalidPoint`] for a NaN coordinate or an infinite birth.
+pub fn wasserstein(
+    a: &[[f64; 2]],
+    b: &[[f64; 2]],
+    order: f64,
+    internal_p: f64,
+) -> Result<WassersteinResult, PersistenceError> {
+    if !(order >= 1.0 && order.is_finite()) {
+        return Err(PersistenceError::InvalidArgument(format!(
+            "Wasserstein order must be finite and >= 1, got {order}"
+        )));
+    }
+    if internal_p.is_nan() || internal_p < 1.0 {
+        return Err(PersistenceError::InvalidArgument(format!(
+            "Wasserstein internal_p must be in [1, inf], got {internal_p}"
+        )));
+    }
+    let g = Ground {
+        p: order,
+        q: internal_p,
+    };
+    let sa = split(a)?;
+    let sb = split(b)?;
+    let mut pairs = Vec::with_capacity(a.len() + b.len());
+    match_essential(a, &sa.pos_inf, b, &sb.pos_inf, &mut pairs);
+    match_essential(a, &sa.neg_inf, b, &sb.neg_inf, &mut pairs);
+    let mut cost: f64 = pairs.iter().map(|p| g.pow(p.cost)).sum();
+    let pa: Vec<[f64; 2]> = sa.finite.iter().map(|&i| a[i]).collect();
+    let pb: Vec<[f64; 2]> = sb.finite.iter().map(|&j| b[j]).collect();
+    let (fcost, fpairs) = wasserstein_finite(&pa, &pb, g);
+    cost += fcost;
+    for p in fpairs {
+        pairs.push(MatchPair {
+            a: p.a.map(|i| sa.finite[i]),
+            b: p.b.map(|j| sb.finite[j]),
+            cost: p.cost,
+        });
+    }
+    sort_pairs(&mut pairs);
+    let distance = if order == 1.0 {
+        cost
+    } else if order == 2.0 {
+        cost.sqrt()
+    } else {
+        cost.powf(1.0 / order)
+    };
+    Ok(WassersteinResult {
+        distance,
+        cost,
+        matching: Matching { pairs },
+    })
+}
+
+/// Ground metric `L_q` raised to the power `p`.
+#[derive(Clone, Copy)]
+pub(crate) struct Ground {
+    pub p: f64,
+    pub q: f64,
+}
+
+impl Ground {
+    #[inline]
+    fn norm(&self, dx: f64, dy: f64) -> f64 {
+        if self.q == f64::INFINITY {
+            dx.max(dy)
+        } else if self.q == 1.0 {
+            dx + dy
+        } else if self.q == 2.0 {
+            (dx * dx + dy * dy).sqrt()
+        } else {
+            (dx.powf(self.q) + dy.powf(self.q)).powf(1.0 / self.q)
+        }
+    }
+
+    #[inline]
+    pub fn pow(&self, d: f64) -> f64 {
+        if self.p == 1.0 {
+            d
+        } else if self.p == 2.0 {
+            d * d
+        } else {
+            d.powf(self.p)
+        }
+    }
+
+    /// `||a - b||_q`.
+    #[inline]
+    pub fn dist(&self, a: [f64; 2], b: [f64; 2]) -> f64 {
+        self.norm((a[0] - b[0]).abs(), (a[1] - b[1]).abs())
+    }
+
+    /// `||a - b||_q^p`.
+    #[inline]
+    pub fn cost(&self, a: [f64; 2], b: [f64; 2]) -> f64 {
+        if self.p == 2.0 && self.q == 2.0 {
+            let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+            dx * dx + dy * dy
+        } else {
+            self.pow(self.dist(a, b))
+        }
+    }
+
+    /// `L_q` distance to the diagonal, `|b - d| / 2 · 2^{1/q}`.
+    #[inline]
+    pub fn diag_dist(&self, a: [f64; 2]) -> f64 {
+        let h = 0.5 * (a[0] - a[1]).abs();
+        if self.q == f64::INFINITY {
+            h
+        } else if self.q == 1.0 {
+            2.0 * h
+        } else if self.q == 2.0 {
+            h * std::f64::consts::SQRT_2
+        } else {
+            h * 2f64.powf(1.0 / self.q)
+        }
+    }
+
+    /// `dist_q(a, Δ)^p`.
+    #[inline]
+    pub fn diag_cost(&self, a: [f64; 2]) -> f64 {
+        if self.p == 2.0 && self.q == 2.0 {
+            let d = a[0] - a[1];
+            0.5 * d * d
+        } else {
+            self.pow(self.diag_dist(a))
+        }
+    }
+
+    /// Lower bound of `||c - x||_q` over the box `[lo, hi]`.
+    #[inline]
+    fn box_dist(&self, c: [f64; 2], lo: [f64; 2], hi: [f64; 2]) -> f64 {
+        let dx = (lo[0] - c[0]).max(c[0] - hi[0]).max(0.0);
+        let dy = (lo[1] - c[1]).max(c[1] - hi[1]).max(0.0);
+        self.norm(dx, dy)
+    }
+}
+
+/// Optimal transport cost and matching of two finite diagrams (local indices).
+fn wasserstein_finite(pa: &[[f64; 2]], pb: &[[f64; 2]], g: Ground) -> (f64, Vec<MatchPair>) {
+    if pa.len() > pb.len() {
+        let (c, pairs) = wasserstein_finite(pb, pa, g);
+        let swapped = pairs
+            .into_iter()
+            .map(|p| MatchPair {
+                a: p.b,
+                b: p.a,
+                cost: p.cost,
+            })
+            .collect();
+        return (c, swapped);
+    }
+    let (n, m) = (pa.len(), pb.len());
+    let d: Vec<f64> = pa.iter().map(|&x| g.diag_cost(x)).collect();
+    let e: Vec<f64> = pb.iter().map(|&x| g.diag_cost(x)).collect();
+    let mut edges: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+    let dense = n.saturating_mul(m) <= DENSE_LIMIT;
+    if dense {
+        for i in 0..n {
+            for j in 0..m {
+                let c = g.cost(pa[i], pb[j]);
+                if c < d[i] + e[j] {
+                    edges[i].push((j as u32, c - e[j]));
+                }
+            }
+        }
+    } else {
+        candidate_edges(pa, pb, &d, &e, g, &mut edges);
+    }
+    let mut tree_b: Option<KdTree> = None;
+    let sol = loop {
+        let sol = solve_rectangular(&edges, &d, m);
+        if dense {
+            break sol;
+        }
+        let tree =
+            tree_b.get_or_insert_with(|| KdTree::new(pb.iter().copied().enumerate().collect()));
+        let added = certify(pa, pb, &d, &e, g, &sol, tree, &mut edges);
+        if added == 0 {
+            break sol;
+        }
+    };
+    let mut cost = 0.0;
+    let mut pairs = Vec::with_capacity(n + m);
+    for i in 0..n {
+        let j = sol.col4row[i];
+        if j < m {
+            cost += g.cost(pa[i], pb[j]);
+            pairs.push(MatchPair {
+                a: Some(i),
+                b: Some(j),
+                cost: g.dist(pa[i], pb[j]),
+            });
+        } else {
+            cost += d[i];
+            pairs.push(MatchPair {
+                a: Some(i),
+                b: None,
+                cost: g.diag_dist(pa[i]),
+            });
+        }
+    }
+    for j in 0..m {
+        if sol.row4col[j] == NONE {
+            cost += e[j];
+            pairs.push(MatchPair {
+                a: None,
+                b: Some(j),
+                cost: g.diag_dist(pb[j]),
+            });
+        }
+    }
+    (cost, pairs)
+}
+
+/// Candidate edges: `K` nearest neighbours in both directions, restricted to `E+`, sorted per row.
+fn candidate_edges(
+    pa: &[[f64; 2]],
+    pb: &[[f64; 2]],
+    d: &[f64],
+    e: &[f64],
+    g: Ground,
+    edges: &mut [Vec<(u32, f64)>],
+) {
+    let dist = |x: [f64; 2], y: [f64; 2]| g.dist(x, y);
+    let lb = |c: [f64; 2], lo: [f64; 2], hi: [f64; 2]| g.box_dist(c, lo, hi);
+    let mut nn = Vec::new();
+    let tb = KdTree::new(pb.iter().copied().enumerate().collect());
+    for (i, &x) in pa.iter().enumerate() {
+        tb.knn(x, K_NEIGHBOURS, &dist, &lb, &mut nn);
+        for &(_, pos) in &nn {
+            let j = tb.ids[pos];
+            let c = g.cost(x, pb[j]);
+            if c < d[i] + e[j] {
+                edges[i].push((j as u32, c - e[j]));
+            }
+        }
+    }
+    let ta = KdTree::new(pa.iter().copied().enumerate().collect());
+    for (j, &y) in pb.iter().enumerate() {
+        ta.knn(y, K_NEIGHBOURS, &dist, &lb, &mut nn);
+        for &(_, pos) in &nn {
+            let i = ta.ids[pos];
+            let c = g.cost(pa[i], y);
+            if c < d[i] + e[j] {
+                edges[i].push((j as u32, c - e[j]));
+            }
+        }
+    }
+    for row in edges.iter_mut() {
+        row.sort_by_key(|x| x.0);
+        row.dedup_by_key(|x| x.0);
+    }
+}
+
+/// Check the dual on every pair of `E+`; add violated pairs to `edges`. Returns how many were added.
+#[allow(clippy::too_many_arguments)]
+fn certify(
+    pa: &[[f64; 2]],
+    pb: &[[f64; 2]],
+    d: &[f64],
+    e: &[f64],
+    g: Ground,
+    sol: &Solution,
+    tree: &mut KdTree,
+    edges: &mut [Vec<(u32, f64)>],
+) -> usize {
+    let scale = d.iter().chain(e.iter()).fold(0.0f64, |s, &x| s.max(x));
+    let tol = 1e-12 * scale;
+    let beta: Vec<f64> = tree.ids.iter().map(|&j| sol.v[j] + e[j]).collect();
+    let ee: Vec<f64> = tree.ids.iter().map(|&j| e[j]).collect();
+    tree.set_aux(beta, ee);
+    let shrink = 1.0 - 1e-12;
+    let mut added = 0;
+    let mut found: Vec<u32> = Vec::new();
+    for (i, &x) in pa.iter().enumerate() {
+        let ui = sol.u[i];
+        let di = d[i];
+        found.clear();
+        let mut enter = |lo: [f64; 2], hi: [f64; 2], max_beta: f64, max_e: f64| {
+            let lb = g.pow(g.box_dist(x, lo, hi)) * shrink;
+            lb < ui + max_beta - tol && lb < di + max_e
+        };
+        let mut point = |pos: usize| {
+            let j = tree.ids[pos];
+            let c = g.cost(x, pb[j]);
+            if c < di + e[j] && c - e[j] - ui - sol.v[j] < -tol {
+                found.push(j as u32);
+            }
+        };
+        tree.visit(&mut enter, &mut point);
+        if found.is_empty() {
+            continue;
+        }
+        let row = &mut edges[i];
+        for &j in &found {
+            if let Err(at) = row.binary_search_by_key(&j, |x| x.0) {
+                let c = g.cost(x, pb[j as usize]);
+                row.insert(at, (j, c - e[j as usize]));
+                added += 1;
+            }
+        }
+    }
+    added
+}
+
+/// Primal and dual solution of the rectangular assignment.
+struct Solution {
+    u: Vec<f64>,
+    v: Vec<f64>,
+    col4row: Vec<usize>,
+    row4col: Vec<usize>,
+}
+
+#[derive(Clone, Copy, PartialEq)]
+struct Key(f64, usize);
+
+impl Eq for Key {}
+
+impl PartialOrd for Key {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Key {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
+    }
+}
+
+/// Rectangular assignment by successive shortest augmenting paths: row `i` takes a column `j < m`
+/// from `edges[i]` (cost `c'`) or its dummy column `m + i` (cost `d[i]`); minimise the total.
+fn solve_rectangular(edges: &[Vec<(u32, f64)>], d: &[f64], m: usize) -> Solution {
+    let n = edges.len();
+    let nc = m + n;
+    let mut u = vec![0.0; n];
+    let mut v = vec![0.0; nc];
+    let mut col4row = vec![NONE; n];
+    let mut row4col = vec![NONE; nc];
+    let mut dist = vec![f64::INFINITY; nc];
+    let mut pred = vec![NONE; nc];
+    let mut stamp = vec![0u32; nc];
+    let mut done = vec![0u32; nc];
+    let mut scanned: Vec<usize> = Vec::new();
+    let mut heap: BinaryHeap<Reverse<Key>> = BinaryHeap::new();
+    for cur in 0..n {
+        let gen = cur as u32 + 1;
+        scanned.clear();
+        heap.clear();
+        let relax = |k: usize,
+                     base: f64,
+                     dist: &mut [f64],
+                     pred: &mut [usize],
+                     stamp: &mut [u32],
+                     done: &[u32],
+                     heap: &mut BinaryHeap<Reverse<Key>>,
+                     u: &[f64],
+                     v: &[f64]| {
+            let mut offer = |j: usize, c: f64| {
+                if done[j] == gen {
+                    return;
+                }
+                let nd = base + c - u[k] - v[j];
+                if stamp[j] != gen || nd < dist[j] {
+                    stamp[j] = gen;
+                    dist[j] = nd;
+                    pred[j] = k;
+                    heap.push(Reverse(Key(nd, j)));
+                }
+            };
+            for &(j, c) in &edges[k] {
+                offer(j as usize, c);
+            }
+            offer(m + k, d[k]);
+        };
+        relax(
+            cur, 0.0, &mut dist, &mut pred, &mut stamp, &done, &mut heap, &u, &v,
+        );
+        let mut sink = NONE;
+        let mut min_val = 0.0;
+        while let Some(Reverse(Key(dj, j))) = heap.pop() {
+            if done[j] == gen || dj > dist[j] {
+                continue;
+            }
+            done[j] = gen;
+            let k = row4col[j];
+            if k == NONE {
+                sink = j;
+                min_val = dj;
+                break;
+            }
+            scanned.push(j);
+            relax(
+                k, dj, &mut dist, &mut pred, &mut stamp, &done, &mut heap, &u, &v,
+            );
+        }
+        // The dummy column of `cur` is always reachable, so a sink exists.
+        debug_assert!(sink != NONE);
+        u[cur] += min_val;
+        for &j in &scanned {
+            let delta = min_val - dist[j];
+            v[j] -= delta;
+            u[row4col[j]] += delta;
+        }
+        let mut j = sink;
+        loop {
+            let i = pred[j];
+            row4col[j] = i;
+            let prev = col4row[i];
+            col4row[i] = j;
+            if i == cur {
+                break;
+            }
+            j = prev;
+        }
+    }
+    Solution {
+        u,
+        v,
+        col4row,
+        row4col,
+    }
+}
