@@ -1,0 +1,574 @@
+//! The functional map from descriptors (Nogneng & Ovsjanikov 2017), solved exactly.
+//!
+//! # Energy
+//! With descriptors `D1` (`n1 x d`) and `D2` (`n2 x d`), their coefficients `F1 = Phi1^+ D1`
+//! (`k1 x d`) and `F2 = Phi2^+ D2` (`k2 x d`), and the multiplicative operators
+//! `Xs_j = Phis^T A_s diag(Ds[:, j]) Phis` (`ks x ks`, symmetric), the map `C = fmap_12` (`k2 x k1`)
+//! minimises
+//!
+//! ```text
+//! E(C) = a ||C F1 - F2||^2 + b sum_ij M_ij C_ij^2 + c sum_j ||C X1_j - X2_j C||^2
+//! ```
+//!
+//! where `M` (`k2 x k1`) is the Laplacian-commutativity mask: `M_ij = (mu_i - lambda_j)^2` for
+//! [`LaplacianMask::Squared`] (this is exactly `||C L1 - L2 C||^2` with `Ls = diag(lambda_s)`), or
+//! the bounded resolvent mask of Ren et al. 2019 ([`LaplacianMask::Resolvent`], pyFM 1.3's default)
+//! `M_ij = |r(mu_i) - r(lambda_j)|^2`, `r(t) = 1 / (t^gamma - i)`. Both spectra are first divided by
+//! the same factor `max(max lambda, max mu)` so the two shapes stay comparable.
+//!
+//! # Weights
+//! The effective weights are `a = w_desc / (W tau_desc)`, `b = w_lap / (W tau_lap)`,
+//! `c = w_comm / (W tau_comm)` with `W = w_desc + w_lap + w_comm` (only ratios matter) and, when
+//! [`SolveOptions::normalize`] is set, pyFM 1.3's `canonical_taus` (the expected size of each term,
+//! so the weights are scale-free): with `m = min(k1, k2)` and `p_eff` the mean over both shapes of
+//! `(tr G)^2 / ||G||_F^2`, `G = F[1:]^T F[1:]` (the effective number of independent descriptors,
+//! constant mode ignored),
+//! `tau_desc = m ||F1[1:]||_F^2 / (k1 p_eff)`, `tau_lap = m sum_ij M_ij / (k1 k2)`,
+//! `tau_comm = m sum_j (k2 ||X1_j||^2 + k1 ||X2_j||^2 - 2 tr X1_j tr X2_j) / (k1 k2 p_eff)`
+//! (a term whose tau is not positive gets `tau = 1`). Without normalisation every `tau = 1`.
+//! pyFM's energy carries a factor 1/2 on every term, which does not change the minimiser.
+//!
+//! # Solve
+//! `E` is a linear least-squares problem in `v = vec(C)` (column-major, `C_ij` at `i + k2 j`):
+//! `C F1 -> (F1^T (x) I_k2) v`, `C X1 - X2 C -> (X1^T (x) I_k2 - I_k1 (x) X2) v`. The normal
+//! equations `N v = r` are assembled densely from the Kronecker structure,
+//!
+//! ```text
+//! N = a (F1 F1^T) (x) I + b diag(vec M)
+//!   + c [ (sum_j X1_j X1_j^T) (x) I + I (x) (sum_j X2_j^T X2_j) - K - K^T ],   K = sum_j X1_j (x) X2_j,
+//! r = a vec(F2 F1^T),
+//! ```
+//!
+//! where `K` is one matrix product (`k1^2 x d` times `d x k2^2`) of the vectorised operators, then
+//! `N` (SPD when `a > 0` and `F1` has full row rank, or `b > 0` and the spectra differ) is factored
+//! by dense Cholesky (faer). Cost: `2 d n k^2` flops for the operators, `2 d k1^2 k2^2` for `K`,
+//! `(k1 k2)^3 / 3` for the factorisation (0.2 s at `k = 50`); memory `2 (k1 k2)^2` numbers (100 MB at
+//! `k = 50`). Problems with more than [`MAX_UNKNOWNS`] unknowns are refused (`k = 100` would need
+//! 1.6 GB and 3e11 flops); solve at `k <= 60` and refine with ZoomOut instead.
+
+use crate::FmapError;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Par, Side};
+use rayon::prelude::*;
+use tofu_geometry::eigen::Eigenbasis;
+
+/// Largest `k1 * k2` accepted by the dense normal-equation solve.
+pub const MAX_UNKNOWNS: usize = 4096;
+
+/// Descriptors on both shapes, computed and normalised by the caller (e.g. WKS plus wave-kernel
+/// maps of landmarks): `d1` is `n1 x d`, `d2` is `n2 x d`, column `j` of both the same descriptor.
+#[derive(Clone, Debug)]
+pub struct Descriptors {
+    /// Descriptors on shape 1, `n1 x d`.
+    pub d1: Mat<f64>,
+    /// Descriptors on shape 2, `n2 x d`.
+    pub d2: Mat<f64>,
+}
+
+/// The Laplacian-commutativity mask `M` (see the module doc).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LaplacianMask {
+    /// `M_ij = (mu_i - lambda_j)^2`, the plain `||C L1 - L2 C||^2`, on normalised spectra.
+    Squared,
+    /// The resolvent mask of Ren et al. 2019 with exponent `gamma` in `(0, 1]` (pyFM uses 0.5).
+    Resolvent {
+        /// The exponent `gamma`.
+        gamma: f64,
+    },
+}
+
+/// Options of [`fmap_12_from_descriptors`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveOptions {
+    /// Basis size on shape 1 (columns of the map).
+    pub k1: usize,
+    /// Basis size on shape 2 (rows of the map).
+    pub k2: usize,
+    /// Weight of descriptor preservation `||C F1 - F2||^2`.
+    pub w_desc: f64,
+    /// Weight of Laplacian commutativity.
+    pub w_lap: f64,
+    /// Weight of descriptor-operator commutativity `sum_j ||C X1_j - X2_j C||^2`.
+    pub w_comm: f64,
+    /// The Laplacian mask.
+    pub mask: LaplacianMask,
+    /// Divide each term by pyFM's canonical scale (module doc). Default `true`.
+    pub normalize: bool,
+}
+
+impl Default for SolveOptions {
+    /// `k1 = k2 = 50`, `w_desc = 1`, `w_lap = 10`, `w_comm = 1` (the weights that fix most
+    /// left-right flips on FAUST), resolvent mask with `gamma = 0.5`, normalised.
+    fn default() -> Self {
+        SolveOptions {
+            k1: 50,
+            k2: 50,
+            w_desc: 1.0,
+            w_lap: 10.0,
+            w_comm: 1.0,
+            mask: LaplacianMask::Resolvent { gamma: 0.5 },
+            normalize: true,
+        }
+    }
+}
+
+/// The assembled quadratic problem (reduced descriptors, operators, mask and effective weights).
+#[derive(Clone, Debug)]
+pub struct FmapProblem {
+    /// `F1 = Phi1^+ D1`, `k1 x d`.
+    pub f1: Mat<f64>,
+    /// `F2 = Phi2^+ D2`, `k2 x d`.
+    pub f2: Mat<f64>,
+    /// The Laplacian mask `M`, `k2 x k1`.
+    pub mask: Mat<f64>,
+    /// `X1_j`, `d` matrices `k1 x k1` (empty when the commutativity weight is 0).
+    pub ops1: Vec<Mat<f64>>,
+    /// `X2_j`, `d` matrices `k2 x k2`.
+    pub ops2: Vec<Mat<f64>>,
+    /// Effective weights `(a, b, c)` of the three terms.
+    pub weights: [f64; 3],
+}
+
+fn check_finite(name: &str, m: MatRef<'_, f64>) -> Result<(), FmapError> {
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            if !m[(i, j)].is_finite() {
+                return Err(FmapError::InvalidArgument(format!(
+                    "{name}[{i}, {j}] = {} is not finite",
+                    m[(i, j)]
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `Phi[:, :k]^T diag(w) Phi[:, :k] ` (`k x k`), sequential.
+fn weighted_gram(phi: MatRef<'_, f64>, w: &[f64]) -> Mat<f64> {
+    let (n, k) = (phi.nrows(), phi.ncols());
+    let scaled = Mat::from_fn(n, k, |i, j| w[i] * phi[(i, j)]);
+    let mut out = Mat::zeros(k, k);
+    matmul(
+        out.as_mut(),
+        Accum::Replace,
+        phi.transpose(),
+        scaled.as_ref(),
+        1.0,
+        Par::Seq,
+    );
+    out
+}
+
+/// `Phi[:, :k]^T diag(mass) D` (`k x d`).
+fn reduce(phi: MatRef<'_, f64>, mass: &[f64], d: MatRef<'_, f64>) -> Mat<f64> {
+    let scaled = Mat::from_fn(d.nrows(), d.ncols(), |i, j| mass[i] * d[(i, j)]);
+    let mut out = Mat::zeros(phi.ncols(), d.ncols());
+    matmul(
+        out.as_mut(),
+        Accum::Replace,
+        phi.transpose(),
+        scaled.as_ref(),
+        1.0,
+        Par::Seq,
+    );
+    out
+}
+
+fn frob2(m: MatRef<'_, f64>) -> f64 {
+    let mut s = 0.0;
+    for j in 0..m.ncols() {
+        for i in 0..m.nrows() {
+            s += m[(i, j)] * m[(i, j)];
+        }
+    }
+    s
+}
+
+/// `(tr G)^2 / ||G||_F^2` with `G = F[1:]^T F[1:]`, via `||G||_F = ||F[1:] F[1:]^T||_F`.
+fn effective_p(f: MatRef<'_, f64>) -> f64 {
+    if f.nrows() < 2 {
+        return 1.0;
+    }
+    let g = f.subrows(1, f.nrows() - 1);
+    let mut h = Mat::zeros(g.nrows(), g.nrows());
+    matmul(h.as_mut(), Accum::Replace, g, g.transpose(), 1.0, Par::Seq);
+    let denom = frob2(h.as_ref());
+    if denom > 0.0 {
+        frob2(g).powi(2) / denom
+    } else {
+        1.0
+    }
+}
+
+/// The Laplacian mask `M` (`k2 x k1`) of the (normalised) spectra, see the module doc.
+pub fn laplacian_mask(
+    eigenvalues1: &[f64],
+    eigenvalues2: &[f64],
+    mask: LaplacianMask,
+) -> Result<Mat<f64>, FmapError> {
+    let scale = eigenvalues1
+        .iter()
+        .chain(eigenvalues2)
+        .fold(0.0f64, |a, &b| a.max(b.abs()));
+    if !scale.is_finite() {
+        return Err(FmapError::InvalidArgument(
+            "laplacian_mask: an eigenvalue is not finite".into(),
+        ));
+    }
+    let scale = if scale > 0.0 { scale } else { 1.0 };
+    let (k1, k2) = (eigenvalues1.len(), eigenvalues2.len());
+    match mask {
+        LaplacianMask::Squared => Ok(Mat::from_fn(k2, k1, |i, j| {
+            let d = eigenvalues2[i] / scale - eigenvalues1[j] / scale;
+            d * d
+        })),
+        LaplacianMask::Resolvent { gamma } => {
+            if !(gamma > 0.0 && gamma <= 1.0) {
+                return Err(FmapError::InvalidArgument(format!(
+                    "resolvent mask exponent gamma = {gamma} must be in (0, 1]"
+                )));
+            }
+            let r = |t: f64| {
+                let g = (t.abs() / scale).powf(gamma);
+                (g / (g * g + 1.0), 1.0 / (g * g + 1.0))
+            };
+            Ok(Mat::from_fn(k2, k1, |i, j| {
+                let (re2, im2) = r(eigenvalues2[i]);
+                let (re1, im1) = r(eigenvalues1[j]);
+                (re1 - re2).powi(2) + (im1 - im2).powi(2)
+            }))
+        }
+    }
+}
+
+impl FmapProblem {
+    /// Reduces the descriptors and builds the operators and the mask for `options` (cost
+    /// `2 d (n1 k1^2 + n2 k2^2)` flops for the operators, parallel over descriptors).
+    ///
+    /// # Errors
+    /// [`FmapError::InvalidArgument`] if `k1`/`k2` is 0 or exceeds its basis, a weight is negative or
+    /// not finite or all are 0, or a descriptor is not finite; [`FmapError::Dimension`] if the
+    /// descriptor matrices do not have `n1` / `n2` rows and the same number `d >= 1` of columns.
+    pub fn new(
+        basis1: &Eigenbasis,
+        basis2: &Eigenbasis,
+        descriptors: &Descriptors,
+        options: &SolveOptions,
+    ) -> Result<FmapProblem, FmapError> {
+        let SolveOptions {
+            k1,
+            k2,
+            w_desc,
+            w_lap,
+            w_comm,
+            mask,
+            normalize,
+        } = *options;
+        for (name, k, b) in [("k1", k1, basis1), ("k2", k2, basis2)] {
+            if k == 0 || k > b.k() {
+                return Err(FmapError::InvalidArgument(format!(
+                    "{name} = {k} must be in 1..={} (the size of its basis)",
+                    b.k()
+                )));
+            }
+            if b.mass.len() != b.n() || b.eigenvalues.len() != b.k() {
+                return Err(FmapError::Dimension(format!(
+                    "basis of {name}: {} masses and {} eigenvalues for {} x {} vectors",
+                    b.mass.len(),
+                    b.eigenvalues.len(),
+                    b.n(),
+                    b.k()
+                )));
+            }
+        }
+        for (name, w) in [("w_desc", w_desc), ("w_lap", w_lap), ("w_comm", w_comm)] {
+            if !(w >= 0.0 && w.is_finite()) {
+                return Err(FmapError::InvalidArgument(format!(
+                    "{name} = {w} must be finite and >= 0"
+                )));
+            }
+        }
+        let w_total = w_desc + w_lap + w_comm;
+        if w_total <= 0.0 {
+            return Err(FmapError::InvalidArgument("all weights are 0".into()));
+        }
+        let (d1, d2) = (descriptors.d1.as_ref(), descriptors.d2.as_ref());
+        if d1.nrows() != basis1.n() || d2.nrows() != basis2.n() {
+            return Err(FmapError::Dimension(format!(
+                "descriptors have {} and {} rows for shapes of {} and {} vertices",
+                d1.nrows(),
+                d2.nrows(),
+                basis1.n(),
+                basis2.n()
+            )));
+        }
+        if d1.ncols() != d2.ncols() || d1.ncols() == 0 {
+            return Err(FmapError::Dimension(format!(
+                "descriptors have {} and {} columns; they must be equal and >= 1",
+                d1.ncols(),
+                d2.ncols()
+            )));
+        }
+        check_finite("descriptors.d1", d1)?;
+        check_finite("descriptors.d2", d2)?;
+        let phi1 = basis1.vectors.as_ref().subcols(0, k1);
+        let phi2 = basis2.vectors.as_ref().subcols(0, k2);
+        let f1 = reduce(phi1, &basis1.mass, d1);
+        let f2 = reduce(phi2, &basis2.mass, d2);
+        let mask = laplacian_mask(&basis1.eigenvalues[..k1], &basis2.eigenvalues[..k2], mask)?;
+        let d = d1.ncols();
+        let (ops1, ops2) = if w_comm > 0.0 {
+            let build =
+                |phi: MatRef<'_, f64>, mass: &[f64], dm: MatRef<'_, f64>| -> Vec<Mat<f64>> {
+                    (0..d)
+                        .into_par_iter()
+                        .map(|j| {
+                            let w: Vec<f64> =
+                                (0..dm.nrows()).map(|i| mass[i] * dm[(i, j)]).collect();
+                            weighted_gram(phi, &w)
+                        })
+                        .collect()
+                };
+            (build(phi1, &basis1.mass, d1), build(phi2, &basis2.mass, d2))
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let (mut tau_desc, mut tau_lap, mut tau_comm) = (1.0, 1.0, 1.0);
+        if normalize {
+            let m = k1.min(k2) as f64;
+            let kk = (k1 * k2) as f64;
+            let p_eff = (0.5 * (effective_p(f1.as_ref()) + effective_p(f2.as_ref()))).max(1e-12);
+            let guard = |v: f64| if v > 0.0 && v.is_finite() { v } else { 1.0 };
+            let f1_tail = if k1 > 1 {
+                frob2(f1.as_ref().subrows(1, k1 - 1))
+            } else {
+                0.0
+            };
+            tau_desc = guard(m * f1_tail / k1 as f64 / p_eff);
+            let mut msum = 0.0;
+            for j in 0..k1 {
+                for i in 0..k2 {
+                    msum += mask[(i, j)];
+                }
+            }
+            tau_lap = guard(m * msum / kk);
+            let (mut total, mut positive) = (0.0, 0.0);
+            for (x1, x2) in ops1.iter().zip(&ops2) {
+                let pos = k2 as f64 * frob2(x1.as_ref()) + k1 as f64 * frob2(x2.as_ref());
+                let tr1: f64 = (0..k1).map(|i| x1[(i, i)]).sum();
+                let tr2: f64 = (0..k2).map(|i| x2[(i, i)]).sum();
+                positive += pos;
+                total += pos - 2.0 * tr1 * tr2;
+            }
+            let total = total.max(0.0);
+            tau_comm = if total <= 1e-12 * positive || positive == 0.0 {
+                1.0
+            } else {
+                total * m / kk / p_eff
+            };
+        }
+        let weights = [
+            w_desc / w_total / tau_desc,
+            w_lap / w_total / tau_lap,
+            w_comm / w_total / tau_comm,
+        ];
+        Ok(FmapProblem {
+            f1,
+            f2,
+            mask,
+            ops1,
+            ops2,
+            weights,
+        })
+    }
+
+    /// `(k1, k2)`.
+    pub fn dims(&self) -> (usize, usize) {
+        (self.f1.nrows(), self.f2.nrows())
+    }
+
+    /// The energy `E(C)` of the module doc, evaluated directly. Cost `O(k1 k2 (d + k1 + k2) d)`.
+    ///
+    /// # Errors
+    /// [`FmapError::Dimension`] if `c` is not `k2 x k1`.
+    pub fn energy(&self, c: MatRef<'_, f64>) -> Result<f64, FmapError> {
+        let (k1, k2) = self.dims();
+        if c.nrows() != k2 || c.ncols() != k1 {
+            return Err(FmapError::Dimension(format!(
+                "energy: C is {} x {}, expected {k2} x {k1}",
+                c.nrows(),
+                c.ncols()
+            )));
+        }
+        let [a, b, w] = self.weights;
+        let r = &(c * self.f1.as_ref()) - &self.f2;
+        let mut e = a * frob2(r.as_ref());
+        for j in 0..k1 {
+            for i in 0..k2 {
+                e += b * self.mask[(i, j)] * c[(i, j)] * c[(i, j)];
+            }
+        }
+        for (x1, x2) in self.ops1.iter().zip(&self.ops2) {
+            let r = &(c * x1.as_ref()) - &(x2.as_ref() * c);
+            e += w * frob2(r.as_ref());
+        }
+        Ok(e)
+    }
+
+    /// The normal equations `N v = r` of the module doc (`N` is `k1 k2 x k1 k2`, `r` has `k1 k2`
+    /// entries, `v = vec(C)` column-major). Cost `2 d k1^2 k2^2 + O((k1 k2)^2)`.
+    ///
+    /// # Errors
+    /// [`FmapError::InvalidArgument`] if `k1 k2 > MAX_UNKNOWNS`.
+    pub fn normal_equations(&self) -> Result<(Mat<f64>, Vec<f64>), FmapError> {
+        let (k1, k2) = self.dims();
+        let kk = k1 * k2;
+        if kk > MAX_UNKNOWNS {
+            return Err(FmapError::InvalidArgument(format!(
+                "the dense solve has k1 k2 = {kk} unknowns, more than {MAX_UNKNOWNS}"
+            )));
+        }
+        let [a, b, w] = self.weights;
+        let idx = |i: usize, j: usize| i + k2 * j;
+        let mut g1 = Mat::zeros(k1, k1);
+        matmul(
+            g1.as_mut(),
+            Accum::Replace,
+            self.f1.as_ref(),
+            self.f1.transpose(),
+            1.0,
+            Par::Seq,
+        );
+        let mut rhs_m = Mat::zeros(k2, k1);
+        matmul(
+            rhs_m.as_mut(),
+            Accum::Replace,
+            self.f2.as_ref(),
+            self.f1.transpose(),
+            1.0,
+            Par::Seq,
+        );
+        let mut n = Mat::<f64>::zeros(kk, kk);
+        // Descriptor term (F1 F1^T) (x) I.
+        for jp in 0..k1 {
+            for j in 0..k1 {
+                let v = a * g1[(j, jp)];
+                for i in 0..k2 {
+                    n[(idx(i, j), idx(i, jp))] += v;
+                }
+            }
+        }
+        // Laplacian mask.
+        for j in 0..k1 {
+            for i in 0..k2 {
+                n[(idx(i, j), idx(i, j))] += b * self.mask[(i, j)];
+            }
+        }
+        if w > 0.0 && !self.ops1.is_empty() {
+            let d = self.ops1.len();
+            let mut s1 = Mat::<f64>::zeros(k1, k1);
+            let mut s2 = Mat::<f64>::zeros(k2, k2);
+            let mut u = Mat::<f64>::zeros(k1 * k1, d);
+            let mut vm = Mat::<f64>::zeros(k2 * k2, d);
+            for (t, (x1, x2)) in self.ops1.iter().zip(&self.ops2).enumerate() {
+                matmul(
+                    s1.as_mut(),
+                    Accum::Add,
+                    x1.as_ref(),
+                    x1.transpose(),
+                    1.0,
+                    Par::Seq,
+                );
+                matmul(
+                    s2.as_mut(),
+                    Accum::Add,
+                    x2.transpose(),
+                    x2.as_ref(),
+                    1.0,
+                    Par::Seq,
+                );
+                for p in 0..k1 {
+                    for q in 0..k1 {
+                        u[(p * k1 + q, t)] = x1[(p, q)];
+                    }
+                }
+                for r in 0..k2 {
+                    for s in 0..k2 {
+                        vm[(r * k2 + s, t)] = x2[(r, s)];
+                    }
+                }
+            }
+            // K[(i, j), (i', j')] = sum_t X1_t[j, j'] X2_t[i, i'] = W[j k1 + j', i k2 + i'].
+            let mut wk = Mat::<f64>::zeros(k1 * k1, k2 * k2);
+            matmul(
+                wk.as_mut(),
+                Accum::Replace,
+                u.as_ref(),
+                vm.transpose(),
+                1.0,
+                Par::Seq,
+            );
+            for jp in 0..k1 {
+                for ip in 0..k2 {
+                    let col = idx(ip, jp);
+                    for j in 0..k1 {
+                        for i in 0..k2 {
+                            let mut v =
+                                -wk[(j * k1 + jp, i * k2 + ip)] - wk[(jp * k1 + j, ip * k2 + i)];
+                            if i == ip {
+                                v += s1[(j, jp)];
+                            }
+                            if j == jp {
+                                v += s2[(i, ip)];
+                            }
+                            n[(idx(i, j), col)] += w * v;
+                        }
+                    }
+                }
+            }
+        }
+        let mut r = vec![0.0; kk];
+        for j in 0..k1 {
+            for i in 0..k2 {
+                r[idx(i, j)] = a * rhs_m[(i, j)];
+            }
+        }
+        Ok((n, r))
+    }
+
+    /// The exact minimiser `C` (`k2 x k1`) of the energy, by Cholesky of the normal equations.
+    ///
+    /// # Errors
+    /// Those of [`FmapProblem::normal_equations`]; [`FmapError::Numerical`] if `N` is not
+    /// numerically positive definite (e.g. only the Laplacian term with equal spectra).
+    pub fn solve(&self) -> Result<Mat<f64>, FmapError> {
+        let (k1, k2) = self.dims();
+        let (n, r) = self.normal_equations()?;
+        let llt = n.llt(Side::Lower).map_err(|e| {
+            FmapError::Numerical(format!(
+                "the normal equations of the functional-map solve are not positive definite ({e:?}); \
+                 raise w_desc or use more independent descriptors"
+            ))
+        })?;
+        let rhs = Mat::from_fn(r.len(), 1, |i, _| r[i]);
+        let v = faer::linalg::solvers::Solve::solve(&llt, rhs.as_ref());
+        let c = Mat::from_fn(k2, k1, |i, j| v[(i + k2 * j, 0)]);
+        check_finite("the solved functional map", c.as_ref())
+            .map_err(|e| FmapError::Numerical(e.to_string()))?;
+        Ok(c)
+    }
+}
+
+/// The functional map `fmap_12` (`k2 x k1`) minimising the energy of the module doc for the given
+/// descriptors and options: [`FmapProblem::new`] then [`FmapProblem::solve`].
+///
+/// # Errors
+/// Those of [`FmapProblem::new`] and [`FmapProblem::solve`].
+pub fn fmap_12_from_descriptors(
+    basis1: &Eigenbasis,
+    basis2: &Eigenbasis,
+    descriptors: &Descriptors,
+    options: &SolveOptions,
+) -> Result<Mat<f64>, FmapError> {
+    FmapProblem::new(basis1, basis2, descriptors, options)?.solve()
+}
