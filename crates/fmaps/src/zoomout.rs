@@ -76,13 +76,13 @@ pub fn zoomout_refine(
         |k: usize, end: Option<usize>, b: &Eigenbasis| k >= 1 && end.is_some_and(|e| e <= b.k());
     if !ok(k1, k1_end, basis1) || !ok(k2, k2_end, basis2) {
         return Err(FmapError::Dimension(format!(
-            "zoomout: fmap_12 is {k2} x {k1}, {} iterations of steps ({}, {}) need {:?} x {:?} \
+            "zoomout: fmap_12 is {k2} x {k1}; {} iterations of steps ({}, {}) need {} x {} \
              functions but the bases have {} and {}",
             options.n_iter,
             options.step1,
             options.step2,
-            k2_end,
-            k1_end,
+            k2_end.map_or("overflow".to_string(), |k| k.to_string()),
+            k1_end.map_or("overflow".to_string(), |k| k.to_string()),
             basis2.k(),
             basis1.k()
         )));
