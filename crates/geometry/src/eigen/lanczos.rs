@@ -1,0 +1,499 @@
+//! Block thick-restart Lanczos for the shift-invert operator (see the parent module for the method,
+//! its guarantees and why it is hand-written), with its deterministic building blocks: the sparse
+//! Cholesky of `W - sigma A` and chunked parallel dense products.
+
+use super::{
+    check_pairs, dense_symmetric_eigen, shift_for, sym_matvec, validate, EigenOptions, BLOCK,
+    CHUNK, MEMORY_BUDGET,
+};
+use crate::shapes::SplitMix64;
+use crate::GeometryError;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::matmul::matmul;
+use faer::reborrow::{Reborrow, ReborrowMut};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
+};
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Side};
+use rayon::prelude::*;
+
+/// Columns solved together by one task: a fixed grouping, so results do not depend on the number
+/// of threads.
+const SOLVE_GROUP: usize = 2;
+
+/// `W - sigma A` with the diagonal always present (only the lower triangle is used).
+fn shifted_matrix(
+    w: &SparseColMat<usize, f64>,
+    mass: &[f64],
+    sigma: f64,
+) -> SparseColMat<usize, f64> {
+    let n = w.nrows();
+    let mut col_ptr = Vec::with_capacity(n + 1);
+    let mut row_idx = Vec::new();
+    let mut val = Vec::new();
+    col_ptr.push(0);
+    for (j, &mj) in mass.iter().enumerate() {
+        let mut diag_done = false;
+        for (i, &v) in w.row_idx_of_col(j).zip(w.val_of_col(j).iter()) {
+            if i < j {
+                continue;
+            }
+            if i == j {
+                row_idx.push(j);
+                val.push(v - sigma * mj);
+                diag_done = true;
+            } else {
+                if !diag_done {
+                    row_idx.push(j);
+                    val.push(-sigma * mj);
+                    diag_done = true;
+                }
+                row_idx.push(i);
+                val.push(v);
+            }
+        }
+        if !diag_done {
+            row_idx.push(j);
+            val.push(-sigma * mj);
+        }
+        col_ptr.push(row_idx.len());
+    }
+    // Rows of a faer CSC column are sorted, so the lower part built above is sorted too.
+    SparseColMat::new(
+        SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx),
+        val,
+    )
+}
+
+/// A sequential sparse `LL^T` factorisation (AMD ordering).
+struct Factor {
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+}
+
+impl Factor {
+    fn new(m: &SparseColMat<usize, f64>, sigma: f64) -> Result<Factor, GeometryError> {
+        let symbolic = factorize_symbolic_cholesky(
+            m.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|e| GeometryError::Numerical(format!("symbolic Cholesky failed: {e:?}")))?;
+        let mut values = vec![0.0; symbolic.len_val()];
+        let par = Par::Seq;
+        let mut buf = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        )
+        .map_err(|e| GeometryError::Numerical(format!("Cholesky workspace: {e:?}")))?;
+        symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                m.as_ref(),
+                Side::Lower,
+                Default::default(),
+                par,
+                MemStack::new(&mut buf),
+                Default::default(),
+            )
+            .map_err(|e| {
+                GeometryError::Numerical(format!(
+                    "W - sigma A (sigma = {sigma:e}) is not positive definite ({e:?}): W is not \
+                     positive semi-definite or the shift is not below its smallest eigenvalue"
+                ))
+            })?;
+        Ok(Factor { symbolic, values })
+    }
+
+    /// `x <- (W - sigma A)^{-1} x`, column groups in parallel, each sequential.
+    fn solve_in_place(&self, x: MatMut<'_, f64>) {
+        x.par_col_chunks_mut(SOLVE_GROUP).for_each(|c| {
+            let mut buf = MemBuffer::new(
+                self.symbolic
+                    .solve_in_place_scratch::<f64>(c.ncols(), Par::Seq),
+            );
+            LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+                Conj::No,
+                c,
+                Par::Seq,
+                MemStack::new(&mut buf),
+            );
+        });
+    }
+}
+
+/// `a^T b` (`a` is `n x p`, `b` is `n x q`), row chunks in parallel, summed in chunk order.
+fn gram(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let (p, q) = (a.ncols(), b.ncols());
+    let parts: Vec<Mat<f64>> = a
+        .par_row_chunks(CHUNK)
+        .zip(b.par_row_chunks(CHUNK))
+        .map(|(ac, bc)| {
+            let mut g = Mat::<f64>::zeros(p, q);
+            matmul(
+                g.as_mut(),
+                Accum::Replace,
+                ac.transpose(),
+                bc,
+                1.0,
+                Par::Seq,
+            );
+            g
+        })
+        .collect();
+    let mut out = Mat::<f64>::zeros(p, q);
+    for g in &parts {
+        for c in 0..q {
+            for r in 0..p {
+                out[(r, c)] += g[(r, c)];
+            }
+        }
+    }
+    out
+}
+
+/// `x <- x + alpha v s` (`Accum::Add`) or `x <- alpha v s` (`Accum::Replace`), row chunks in
+/// parallel.
+fn chunked_mul(
+    x: MatMut<'_, f64>,
+    accum: Accum,
+    v: MatRef<'_, f64>,
+    s: MatRef<'_, f64>,
+    alpha: f64,
+) {
+    x.par_row_chunks_mut(CHUNK)
+        .zip(v.par_row_chunks(CHUNK))
+        .for_each(|(xc, vc)| matmul(xc, accum, vc, s, alpha, Par::Seq));
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Two passes of classical Gram-Schmidt of `x` against the orthonormal `basis`; returns the
+/// accumulated coefficients `basis^T x_original`.
+fn reorthogonalize(mut x: MatMut<'_, f64>, basis: MatRef<'_, f64>) -> Mat<f64> {
+    let mut coef = gram(basis, x.rb());
+    chunked_mul(x.rb_mut(), Accum::Add, basis, coef.as_ref(), -1.0);
+    let c2 = gram(basis, x.rb());
+    chunked_mul(x.rb_mut(), Accum::Add, basis, c2.as_ref(), -1.0);
+    for c in 0..coef.ncols() {
+        for r in 0..coef.nrows() {
+            coef[(r, c)] += c2[(r, c)];
+        }
+    }
+    coef
+}
+
+/// Orthonormalises the columns of `x` (already orthogonal to `basis`) in place and returns the
+/// upper-triangular `B` with `x_in = x_out B`. A column whose remaining norm is below `1e-8` times
+/// `reference[c]` is numerically in the span of the others: it is replaced by a random unit vector
+/// orthogonal to `basis` and the previous columns, and `B[c, c] = 0`.
+fn orthonormalize_block(
+    mut x: MatMut<'_, f64>,
+    basis: MatRef<'_, f64>,
+    reference: &[f64],
+    rng: &mut SplitMix64,
+) -> Mat<f64> {
+    let (n, b) = (x.nrows(), x.ncols());
+    let mut bm = Mat::<f64>::zeros(b, b);
+    for c in 0..b {
+        let mut col: Vec<f64> = x.rb().col(c).iter().copied().collect();
+        for _ in 0..2 {
+            for p in 0..c {
+                let prev: Vec<f64> = x.rb().col(p).iter().copied().collect();
+                let r = dot(&prev, &col);
+                for (v, q) in col.iter_mut().zip(&prev) {
+                    *v -= r * q;
+                }
+                bm[(p, c)] += r;
+            }
+        }
+        let nrm = dot(&col, &col).sqrt();
+        if nrm > 1e-8 * reference[c] && nrm > 0.0 {
+            bm[(c, c)] = nrm;
+            for v in &mut col {
+                *v /= nrm;
+            }
+        } else {
+            // Replace by a random direction orthogonal to everything so far.
+            let mut r = Mat::<f64>::zeros(n, 1);
+            for i in 0..n {
+                r[(i, 0)] = rng.symmetric();
+            }
+            if basis.ncols() > 0 {
+                reorthogonalize(r.as_mut(), basis);
+            }
+            col = r.col(0).iter().copied().collect();
+            for _ in 0..2 {
+                for p in 0..c {
+                    let prev: Vec<f64> = x.rb().col(p).iter().copied().collect();
+                    let s = dot(&prev, &col);
+                    for (v, q) in col.iter_mut().zip(&prev) {
+                        *v -= s * q;
+                    }
+                }
+            }
+            let l = dot(&col, &col).sqrt();
+            for v in &mut col {
+                *v /= l;
+            }
+        }
+        for (i, v) in col.into_iter().enumerate() {
+            x[(i, c)] = v;
+        }
+    }
+    bm
+}
+
+/// The `k` smallest eigenpairs of `W phi = lambda A phi` by block thick-restart Lanczos on the
+/// shift-invert operator, whatever `n` (the parent module describes the method and guarantees).
+/// Memory `O(n m)` with `m = 2k + 2 BLOCK` (capped by `MEMORY_BUDGET`); time: one sparse
+/// factorisation, about `m + restarts (m - k) / 2` solves and `O(n m^2)` per restart cycle.
+///
+/// # Errors
+/// As [`super::smallest_generalized_eigenpairs`], and [`GeometryError::InvalidArgument`] if `n` is
+/// too small for the Krylov space (`k + 4 BLOCK > n`): use [`super::dense_eigenpairs`] then.
+pub fn lanczos_eigenpairs(
+    w: &SparseColMat<usize, f64>,
+    mass: &[f64],
+    k: usize,
+    options: &EigenOptions,
+) -> Result<(Vec<f64>, Mat<f64>), GeometryError> {
+    let n = validate(w, mass, k, options)?;
+    let b = BLOCK;
+    let mut m = (2 * k + 2 * b).max(k + 4 * b);
+    if n.saturating_mul(m + b) > MEMORY_BUDGET {
+        m = (MEMORY_BUDGET / n).saturating_sub(b).max(k + 3 * b);
+    }
+    m = m.min(n.saturating_sub(b));
+    if m < k + 3 * b {
+        return Err(GeometryError::InvalidArgument(format!(
+            "n = {n} is too small for a Lanczos space of {} vectors for k = {k}: use the dense solver",
+            k + 4 * b
+        )));
+    }
+    let keep = k + (m - k) / 2;
+    let area: f64 = mass.iter().sum();
+    let sigma = shift_for(options, area);
+    let d: Vec<f64> = mass.iter().map(|x| x.sqrt()).collect();
+    let dinv: Vec<f64> = d.iter().map(|x| 1.0 / x).collect();
+    let factor = Factor::new(&shifted_matrix(w, mass, sigma), sigma)?;
+
+    // Gershgorin bound on ||C||, for the rounding floor of the residual estimates.
+    let gersh = (0..n)
+        .map(|j| {
+            w.row_idx_of_col(j)
+                .zip(w.val_of_col(j).iter())
+                .map(|(i, v)| v.abs() * dinv[i] * dinv[j])
+                .sum::<f64>()
+        })
+        .fold(0.0f64, f64::max);
+    let est_floor = 64.0 * f64::EPSILON * (gersh + sigma.abs());
+
+    let op = |q: MatRef<'_, f64>| -> Mat<f64> {
+        let mut x = Mat::<f64>::zeros(n, q.ncols());
+        for c in 0..q.ncols() {
+            for i in 0..n {
+                x[(i, c)] = d[i] * q[(i, c)];
+            }
+        }
+        factor.solve_in_place(x.as_mut());
+        for c in 0..q.ncols() {
+            for i in 0..n {
+                x[(i, c)] *= d[i];
+            }
+        }
+        x
+    };
+    // (C - sigma) q, column by column in parallel.
+    let shifted_c = |q: MatRef<'_, f64>| -> Mat<f64> {
+        let cols: Vec<Vec<f64>> = (0..q.ncols())
+            .into_par_iter()
+            .map(|c| {
+                let x: Vec<f64> = (0..n).map(|i| dinv[i] * q[(i, c)]).collect();
+                let mut y = vec![0.0; n];
+                sym_matvec(w, &x, &mut y);
+                (0..n).map(|i| dinv[i] * y[i] - sigma * q[(i, c)]).collect()
+            })
+            .collect();
+        Mat::from_fn(n, q.ncols(), |i, c| cols[c][i])
+    };
+
+    let mut rng = SplitMix64(0x746f_6675_6c61_6e63);
+    let mut v = Mat::<f64>::zeros(n, m + b);
+    let mut h = Mat::<f64>::zeros(m + b, m + b);
+    {
+        let mut start = Mat::<f64>::zeros(n, b);
+        for c in 0..b {
+            for i in 0..n {
+                start[(i, c)] = rng.symmetric();
+            }
+        }
+        let reference: Vec<f64> = (0..b).map(|c| start.col(c).norm_l2()).collect();
+        orthonormalize_block(start.as_mut(), v.subcols(0, 0), &reference, &mut rng);
+        v.subcols_mut(0, b).copy_from(&start);
+    }
+    let mut j = 0usize;
+    let mut last_b = Mat::<f64>::zeros(b, b);
+    let mut target = options.tolerance;
+    let mut previous_worst = f64::INFINITY;
+    let mut restart = 0usize;
+    loop {
+        // Expand the basis until it holds (about) m vectors.
+        while j + b <= m {
+            let mut x = op(v.subcols(j, b));
+            let reference: Vec<f64> = (0..b).map(|c| x.col(c).norm_l2()).collect();
+            let basis = v.subcols(0, j + b);
+            let coef = reorthogonalize(x.as_mut(), basis);
+            for c in 0..b {
+                for r in 0..j + b {
+                    h[(r, j + c)] = coef[(r, c)];
+                    h[(j + c, r)] = coef[(r, c)];
+                }
+            }
+            for c in 0..b {
+                for c2 in 0..c {
+                    let s = 0.5 * (coef[(j + c2, c)] + coef[(j + c, c2)]);
+                    h[(j + c2, j + c)] = s;
+                    h[(j + c, j + c2)] = s;
+                }
+            }
+            let bm = orthonormalize_block(x.as_mut(), basis, &reference, &mut rng);
+            v.subcols_mut(j + b, b).copy_from(&x);
+            for r in 0..b {
+                for c in 0..b {
+                    h[(j + b + r, j + c)] = bm[(r, c)];
+                    h[(j + c, j + b + r)] = bm[(r, c)];
+                }
+            }
+            last_b = bm;
+            j += b;
+        }
+
+        // Rayleigh-Ritz; Ritz values theta descending = eigenvalues ascending.
+        let (theta_asc, s) = dense_symmetric_eigen(h.submatrix(0, 0, j, j))?;
+        let desc: Vec<usize> = (0..j).rev().collect();
+        let coupling = |i: usize| -> Vec<f64> {
+            (0..b)
+                .map(|r| (0..b).map(|c| last_b[(r, c)] * s[(j - b + c, i)]).sum())
+                .collect()
+        };
+        let z_res = shifted_c(v.subcols(j, b));
+        let g = gram(z_res.as_ref(), z_res.as_ref());
+        let converged = desc[..k].iter().all(|&i| {
+            let z = coupling(i);
+            let mut q = 0.0;
+            for r in 0..b {
+                for c in 0..b {
+                    q += z[r] * g[(r, c)] * z[c];
+                }
+            }
+            let est = q.max(0.0).sqrt() / theta_asc[i];
+            est <= target.max(est_floor)
+        });
+
+        if converged || restart >= options.max_restarts {
+            let sk = Mat::from_fn(j, k, |r, c| s[(r, desc[c])]);
+            let mut y = Mat::<f64>::zeros(n, k);
+            chunked_mul(
+                y.as_mut(),
+                Accum::Replace,
+                v.subcols(0, j),
+                sk.as_ref(),
+                1.0,
+            );
+            let phi = Mat::from_fn(n, k, |i, c| y[(i, c)] * dinv[i]);
+            let checked = check_pairs(w, mass, phi, options.tolerance);
+            let worst_of = |r: &[f64]| {
+                r.iter().fold(
+                    0.0f64,
+                    |a, &x| if x.is_nan() { f64::INFINITY } else { a.max(x) },
+                )
+            };
+            let worst = worst_of(&checked.ratios);
+            let hard_ok = worst_of(&checked.hard) <= 1.0;
+            // Stagnation: the true residuals stopped improving, or the estimates cannot be asked
+            // for more (their target is at the rounding floor).
+            let stagnated = worst >= 0.9 * previous_worst || target <= est_floor;
+            if worst <= 1.0 || (hard_ok && (stagnated || restart >= options.max_restarts)) {
+                return Ok((checked.eigenvalues, checked.vectors));
+            }
+            if restart >= options.max_restarts {
+                return Err(GeometryError::Numerical(format!(
+                    "Lanczos did not converge in {} restarts: the worst relative residual is \
+                     {worst:.3e} times the target {:e} (and above the limit {:e})",
+                    options.max_restarts,
+                    options.tolerance,
+                    super::HARD_LIMIT
+                )));
+            }
+            if converged {
+                target /= 2.0 * worst;
+            }
+            previous_worst = worst;
+        }
+
+        // Thick restart with the `keep` best Ritz vectors and the residual block.
+        let sp = Mat::from_fn(j, keep, |r, c| s[(r, desc[c])]);
+        let mut kept = Mat::<f64>::zeros(n, keep);
+        chunked_mul(
+            kept.as_mut(),
+            Accum::Replace,
+            v.subcols(0, j),
+            sp.as_ref(),
+            1.0,
+        );
+        let residual_block = v.subcols(j, b).to_owned();
+        v.subcols_mut(0, keep).copy_from(&kept);
+        v.subcols_mut(keep, b).copy_from(&residual_block);
+        let couplings: Vec<Vec<f64>> = desc[..keep].iter().map(|&i| coupling(i)).collect();
+        h.fill(0.0);
+        for (c, &i) in desc[..keep].iter().enumerate() {
+            h[(c, c)] = theta_asc[i];
+            for r in 0..b {
+                h[(keep + r, c)] = couplings[c][r];
+                h[(c, keep + r)] = couplings[c][r];
+            }
+        }
+        j = keep;
+        restart += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chunked_products_match_plain_ones() {
+        let n = 2 * CHUNK + 17;
+        let a = Mat::from_fn(n, 5, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
+        let b = Mat::from_fn(n, 3, |i, j| ((i * 5 + j) % 13) as f64 * 0.1);
+        let g = gram(a.as_ref(), b.as_ref());
+        let plain = a.transpose() * &b;
+        assert!((&g - &plain).norm_max() <= 1e-9 * plain.norm_max());
+        let s = Mat::from_fn(5, 3, |i, j| (i + 2 * j) as f64);
+        let mut x = b.clone();
+        chunked_mul(x.as_mut(), Accum::Add, a.as_ref(), s.as_ref(), -1.0);
+        let plain = &b - &a * &s;
+        assert!((&x - &plain).norm_max() <= 1e-12 * plain.norm_max());
+    }
+
+    #[test]
+    fn block_orthonormalisation_handles_dependent_columns() {
+        let n = 50;
+        let mut rng = SplitMix64(1);
+        let mut x = Mat::from_fn(n, 4, |i, _| i as f64);
+        x[(3, 1)] += 1.0;
+        let x0 = x.clone();
+        let reference: Vec<f64> = (0..4).map(|c| x.col(c).norm_l2()).collect();
+        let empty = Mat::<f64>::zeros(n, 0);
+        let bm = orthonormalize_block(x.as_mut(), empty.as_ref(), &reference, &mut rng);
+        let qtq = x.transpose() * &x;
+        assert!((&qtq - Mat::<f64>::identity(4, 4)).norm_max() < 1e-12);
+        assert!((&x * &bm - &x0).norm_max() < 1e-9 * x0.norm_max());
+        assert_eq!(bm[(2, 2)], 0.0);
+    }
+}
