@@ -485,3 +485,60 @@ fn faust_5k_off_reads() {
     let m = read_mesh(path).unwrap();
     assert!(m.n_vertices() > 4000 && m.n_faces() > 8000);
 }
+
+mod random_round_trips {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn any_finite() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            proptest::num::f64::NORMAL | proptest::num::f64::SUBNORMAL | proptest::num::f64::ZERO,
+            (-1000i32..1000).prop_map(|i| i as f64 / 8.0),
+        ]
+    }
+
+    fn random_mesh() -> impl Strategy<Value = TriMesh> {
+        (1usize..12).prop_flat_map(|n| {
+            (
+                proptest::collection::vec([any_finite(), any_finite(), any_finite()], n),
+                proptest::collection::vec([0..n, 0..n, 0..n], 0..20),
+            )
+                .prop_map(|(v, f)| TriMesh::new(v, f).unwrap())
+        })
+    }
+
+    fn bits(m: &TriMesh) -> Vec<[u64; 3]> {
+        m.vertices().iter().map(|v| v.map(f64::to_bits)).collect()
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// Every writer followed by `read_mesh` gives back the same faces and bit-identical
+        /// coordinates (including subnormals, extremes and signed zeros).
+        #[test]
+        fn write_then_read_is_the_identity(m in random_mesh()) {
+            let d = tmpdir("prop");
+            let scalar: Vec<f64> = (0..m.n_vertices()).map(|i| i as f64).collect();
+            let attrs = VertexAttributes { colors: None, scalars: vec![("s", &scalar)] };
+            for (file, format) in [
+                ("a.ply", Some(PlyFormat::Ascii)),
+                ("l.ply", Some(PlyFormat::BinaryLittleEndian)),
+                ("b.ply", Some(PlyFormat::BinaryBigEndian)),
+                ("m.off", None),
+                ("m.obj", None),
+            ] {
+                let p = d.join(file);
+                match format {
+                    Some(f) => write_ply(&p, &m, &attrs, f).unwrap(),
+                    None if file.ends_with(".off") => write_off(&p, &m).unwrap(),
+                    None => write_obj(&p, &m).unwrap(),
+                }
+                let back = read_mesh(&p).unwrap();
+                prop_assert_eq!(back.faces(), m.faces(), "{}", file);
+                prop_assert_eq!(bits(&back), bits(&m), "{}", file);
+            }
+            std::fs::remove_dir_all(&d).unwrap();
+        }
+    }
+}
