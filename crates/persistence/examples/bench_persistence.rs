@@ -1,7 +1,8 @@
 //! Benchmark of the 0-dimensional super-level persistence (driven by `bench/persistence.py`).
 //!
 //! Usage: `bench_persistence DIR [REPETITIONS]`. Reads `DIR/edges.npy` (E x 2, int64) and
-//! `DIR/values.npy` (N, float64), prints one JSON object with median wall-clock times in seconds:
+//! `DIR/values.npy` (N, float64), prints one JSON object with median wall-clock times in seconds (and
+//! the minimum over the repetitions as `*_min_s`, less sensitive to other load on the machine):
 //!
 //! * `graph_build_s`: `Graph::from_edges` from the edge list already in memory (not file reading);
 //! * `persistence_s`: `PersistenceWorkspace::compute` with a workspace reused across repetitions (after
@@ -35,8 +36,14 @@ fn median(mut xs: Vec<f64>) -> f64 {
     xs[xs.len() / 2]
 }
 
-fn time_it(reps: usize, mut f: impl FnMut()) -> f64 {
-    median(
+/// `(median, minimum)` of a list of times.
+fn summary(xs: Vec<f64>) -> (f64, f64) {
+    let min = xs.iter().copied().fold(f64::INFINITY, f64::min);
+    (median(xs), min)
+}
+
+fn time_it(reps: usize, mut f: impl FnMut()) -> (f64, f64) {
+    summary(
         (0..reps)
             .map(|_| {
                 let t = Instant::now();
@@ -72,14 +79,14 @@ fn main() -> Result<(), Box<dyn Error>> {
     let n = values.len();
 
     let mut graph = Graph::from_edges(n, &edges)?;
-    let graph_build_s = time_it(reps, || {
+    let (graph_build_s, graph_build_min_s) = time_it(reps, || {
         graph = Graph::from_edges(n, &edges).expect("validated above");
     });
 
     let options = PersistenceOptions::default();
     let mut ws = PersistenceWorkspace::new();
     let mut diagram = ws.compute(&graph, &values, options)?;
-    let persistence_s = time_it(reps, || {
+    let (persistence_s, persistence_min_s) = time_it(reps, || {
         diagram = ws
             .compute(&graph, &values, options)
             .expect("validated above");
@@ -93,7 +100,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         sort_times.push(t.elapsed().as_secs_f64());
         std::hint::black_box(&copy);
     }
-    let sort_floor_s = median(sort_times);
+    let (sort_floor_s, sort_floor_min_s) = summary(sort_times);
 
     npyz::to_file_1d(
         dir.join("ours_birth.npy"),
@@ -114,7 +121,8 @@ fn main() -> Result<(), Box<dyn Error>> {
     println!(
         "{{\"n_vertices\": {n}, \"n_edges\": {}, \"n_points\": {}, \"repetitions\": {reps}, \
          \"graph_build_s\": {graph_build_s:e}, \"persistence_s\": {persistence_s:e}, \
-         \"sort_floor_s\": {sort_floor_s:e}}}",
+         \"sort_floor_s\": {sort_floor_s:e}, \"graph_build_min_s\": {graph_build_min_s:e}, \
+         \"persistence_min_s\": {persistence_min_s:e}, \"sort_floor_min_s\": {sort_floor_min_s:e}}}",
         graph.n_edges(),
         diagram.len()
     );

@@ -81,16 +81,35 @@ pub struct PersistenceWorkspace {
     /// Vertices in the total order, and the ping-pong buffer of the radix sort.
     order: Vec<u32>,
     order_tmp: Vec<u32>,
-    /// `position[v]` = index of `v` in `order`.
-    position: Vec<u32>,
-    /// Union-find parent (only meaningful for vertices already swept).
-    parent: Vec<u32>,
-    /// Union-by-rank ranks.
-    rank: Vec<u8>,
-    /// For a root: the first vertex of its component in the order (the birth vertex).
-    oldest: Vec<u32>,
-    /// For a root: the latest vertex of its component in the order.
-    latest: Vec<u32>,
+    /// Per vertex: its index in `order` and its union-find parent (the parent is only meaningful
+    /// once the vertex has been swept). Kept side by side so a neighbour costs one cache line.
+    node: Vec<Node>,
+    /// Per union-find root: the component's oldest and latest vertex and the root's rank.
+    root: Vec<Root>,
+    /// Radix-sort histograms, one per digit.
+    hist: Vec<[u32; RADIX_BUCKETS]>,
+}
+
+/// Per-vertex state of the sweep.
+#[derive(Debug, Clone, Copy, Default)]
+struct Node {
+    /// Index of the vertex in the total order.
+    position: u32,
+    /// Union-find parent.
+    parent: u32,
+}
+
+/// Per-root state of the sweep (meaningful only while the vertex is a union-find root).
+#[derive(Debug, Clone, Copy, Default)]
+struct Root {
+    /// First vertex of the component in the order: its birth vertex.
+    oldest: u32,
+    /// Position of `oldest` in the order.
+    oldest_position: u32,
+    /// Latest vertex of the component in the order so far.
+    latest: u32,
+    /// Union-by-rank rank.
+    rank: u32,
 }
 
 /// Digit width of the radix sort, in bits.
@@ -151,7 +170,8 @@ impl PersistenceWorkspace {
         Ok(diagram)
     }
 
-    /// Fill `self.order` with the vertices in the total order and `self.position` with its inverse.
+    /// Fill `self.order` with the vertices in the total order and `self.node[v].position` with its
+    /// inverse.
     fn sort_vertices(&mut self, values: &[f64], filtration: Filtration) {
         let n = values.len();
         // Super-level: decreasing values come first, so invert the key.
@@ -171,9 +191,9 @@ impl PersistenceWorkspace {
         } else {
             self.radix_sort();
         }
-        self.position.resize(n, 0);
+        self.node.resize(n, Node::default());
         for (i, &v) in self.order.iter().enumerate() {
-            self.position[v as usize] = i as u32;
+            self.node[v as usize].position = i as u32;
         }
     }
 
@@ -181,7 +201,9 @@ impl PersistenceWorkspace {
     /// increasing indices). Digits on which every key agrees are skipped.
     fn radix_sort(&mut self) {
         let n = self.keys.len();
-        let mut hist = vec![[0u32; RADIX_BUCKETS]; RADIX_PASSES];
+        let hist = &mut self.hist;
+        hist.clear();
+        hist.resize(RADIX_PASSES, [0u32; RADIX_BUCKETS]);
         for &k in &self.keys {
             for (p, h) in hist.iter_mut().enumerate() {
                 h[((k >> (p as u32 * RADIX_BITS)) as usize) & (RADIX_BUCKETS - 1)] += 1;
@@ -189,9 +211,13 @@ impl PersistenceWorkspace {
         }
         self.keys_tmp.resize(n, 0);
         self.order_tmp.resize(n, 0);
+        // Local slices, so the hot loop does not reload the buffers through `self`.
+        let (mut keys, mut keys_tmp) = (&mut self.keys[..], &mut self.keys_tmp[..]);
+        let (mut order, mut order_tmp) = (&mut self.order[..], &mut self.order_tmp[..]);
+        let mut swapped = false;
         for (p, h) in hist.iter_mut().enumerate() {
             let shift = p as u32 * RADIX_BITS;
-            let first = (self.keys[0] >> shift) as usize & (RADIX_BUCKETS - 1);
+            let first = (keys[0] >> shift) as usize & (RADIX_BUCKETS - 1);
             if h[first] as usize == n {
                 continue; // every key has the same digit here
             }
@@ -201,13 +227,19 @@ impl PersistenceWorkspace {
                 *c = sum;
                 sum += count;
             }
-            for (&k, &v) in self.keys.iter().zip(&self.order) {
+            for (&k, &v) in keys.iter().zip(order.iter()) {
                 let d = (k >> shift) as usize & (RADIX_BUCKETS - 1);
                 let at = h[d] as usize;
                 h[d] += 1;
-                self.keys_tmp[at] = k;
-                self.order_tmp[at] = v;
+                keys_tmp[at] = k;
+                order_tmp[at] = v;
             }
+            std::mem::swap(&mut keys, &mut keys_tmp);
+            std::mem::swap(&mut order, &mut order_tmp);
+            swapped = !swapped;
+        }
+        if swapped {
+            // The sorted data sits in the `_tmp` buffers.
             std::mem::swap(&mut self.keys, &mut self.keys_tmp);
             std::mem::swap(&mut self.order, &mut self.order_tmp);
         }
@@ -222,80 +254,85 @@ impl PersistenceWorkspace {
         points: &mut Vec<PersistencePoint>,
     ) {
         let n = values.len();
-        self.parent.resize(n, 0);
-        self.rank.resize(n, 0);
-        self.oldest.resize(n, 0);
-        self.latest.resize(n, 0);
-        let (parent, rank, oldest, latest) = (
-            &mut self.parent[..],
-            &mut self.rank[..],
-            &mut self.oldest[..],
-            &mut self.latest[..],
-        );
-        let position = &self.position[..];
-        for (i, &v) in self.order.iter().enumerate() {
-            let vi = v as usize;
+        self.root.resize(n, Root::default());
+        let (node, roots) = (&mut self.node[..], &mut self.root[..]);
+        let order = &self.order[..];
+        for (i, &v) in order.iter().enumerate() {
+            // The sweep visits vertices in value order, i.e. all over memory: ask for the adjacency of
+            // a vertex a few steps ahead, and for the state of the neighbours of a nearer one.
+            if let Some(&u) = order.get(i + PREFETCH_FAR) {
+                prefetch(graph.neighbors(u as usize).as_ptr());
+            }
+            if let Some(&u) = order.get(i + PREFETCH_NEAR) {
+                for &w in graph.neighbors(u as usize) {
+                    prefetch(&node[w as usize]);
+                }
+            }
+            let (vi, i) = (v as usize, i as u32);
             let mut root = u32::MAX;
             for &w in graph.neighbors(vi) {
-                if position[w as usize] as usize >= i {
+                if node[w as usize].position >= i {
                     continue; // not swept yet (no self-loops, so never v itself)
                 }
-                let r = find(parent, w);
+                let r = find(node, w);
                 if root == u32::MAX {
                     root = r;
-                    parent[vi] = r;
+                    node[vi].parent = r;
                 } else if r != root {
                     // Elder rule: the component whose oldest vertex comes first survives.
-                    let (a, b) = (oldest[root as usize], oldest[r as usize]);
-                    let (elder, younger) = if position[a as usize] < position[b as usize] {
+                    let (a, b) = (roots[root as usize], roots[r as usize]);
+                    let (elder, younger) = if a.oldest_position < b.oldest_position {
                         (a, b)
                     } else {
                         (b, a)
                     };
                     points.push(PersistencePoint {
-                        birth: values[younger as usize],
+                        birth: values[younger.oldest as usize],
                         death: values[vi],
-                        birth_vertex: younger as usize,
+                        birth_vertex: younger.oldest as usize,
                         death_vertex: vi,
                         essential: false,
                     });
                     // Union by rank; the new root remembers the elder.
-                    let (ra, rb) = (rank[root as usize], rank[r as usize]);
-                    let new_root = if ra < rb {
-                        parent[root as usize] = r;
+                    let new_root = if a.rank < b.rank {
+                        node[root as usize].parent = r;
                         r
                     } else {
-                        parent[r as usize] = root;
-                        if ra == rb {
-                            rank[root as usize] = ra.saturating_add(1);
-                        }
+                        node[r as usize].parent = root;
                         root
                     };
-                    oldest[new_root as usize] = elder;
+                    roots[new_root as usize] = Root {
+                        oldest: elder.oldest,
+                        oldest_position: elder.oldest_position,
+                        latest: v,
+                        rank: a.rank.max(b.rank) + u32::from(a.rank == b.rank),
+                    };
                     root = new_root;
                 }
             }
             if root == u32::MAX {
                 // A local maximum of the order: a new component.
-                parent[vi] = v;
-                rank[vi] = 0;
-                oldest[vi] = v;
-                root = v;
+                node[vi].parent = v;
+                roots[vi] = Root {
+                    oldest: v,
+                    oldest_position: i,
+                    latest: v,
+                    rank: 0,
+                };
+            } else {
+                roots[root as usize].latest = v;
             }
-            latest[root as usize] = v;
         }
-        // One essential class per remaining root, in order of their birth so the pre-sort order is
-        // deterministic (the final sort is anyway).
+        // One essential class per remaining root (in vertex order; the final sort fixes the order).
         let infinite = match options.filtration {
             Filtration::Superlevel => f64::NEG_INFINITY,
             Filtration::Sublevel => f64::INFINITY,
         };
-        for &v in &self.order {
-            let vi = v as usize;
-            if parent[vi] != v {
+        for (v, (nd, rt)) in node.iter().zip(roots.iter()).enumerate() {
+            if nd.parent as usize != v {
                 continue;
             }
-            let (b, d) = (oldest[vi] as usize, latest[vi] as usize);
+            let (b, d) = (rt.oldest as usize, rt.latest as usize);
             points.push(PersistencePoint {
                 birth: values[b],
                 death: match options.essential {
@@ -310,16 +347,33 @@ impl PersistenceWorkspace {
     }
 }
 
+/// How many steps ahead the sweep prefetches a vertex's adjacency list.
+const PREFETCH_FAR: usize = 16;
+/// How many steps ahead the sweep prefetches the state of a vertex's neighbours.
+const PREFETCH_NEAR: usize = 8;
+
+/// Hint the CPU to bring the cache line holding `*p` closer (no effect on results; a no-op off x86-64).
+#[inline(always)]
+fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch is only a hint; it never faults, whatever the address.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p as *const i8);
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
+}
+
 /// Root of `x` with path halving.
 #[inline]
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
+fn find(node: &mut [Node], mut x: u32) -> u32 {
     loop {
-        let p = parent[x as usize];
+        let p = node[x as usize].parent;
         if p == x {
             return x;
         }
-        let gp = parent[p as usize];
-        parent[x as usize] = gp;
+        let gp = node[p as usize].parent;
+        node[x as usize].parent = gp;
         x = gp;
     }
 }
