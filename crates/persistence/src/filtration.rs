@@ -161,7 +161,11 @@ impl PersistenceWorkspace {
         }
         self.sort_vertices(values, options.filtration);
         let mut points = Vec::new();
-        self.sweep(graph, values, options, &mut points);
+        if n >= PREFETCH_MIN_VERTICES {
+            self.sweep::<true>(graph, values, options, &mut points);
+        } else {
+            self.sweep::<false>(graph, values, options, &mut points);
+        }
         let mut diagram = Diagram {
             points,
             filtration: options.filtration,
@@ -246,7 +250,9 @@ impl PersistenceWorkspace {
     }
 
     /// The union-find sweep over `self.order`, pushing every point into `points`.
-    fn sweep(
+    /// With `PREFETCH`, the sweep asks for memory a few vertices ahead (worth it once the graph no
+    /// longer fits in cache).
+    fn sweep<const PREFETCH: bool>(
         &mut self,
         graph: &Graph,
         values: &[f64],
@@ -260,54 +266,63 @@ impl PersistenceWorkspace {
         for (i, &v) in order.iter().enumerate() {
             // The sweep visits vertices in value order, i.e. all over memory: ask for the adjacency of
             // a vertex a few steps ahead, and for the state of the neighbours of a nearer one.
-            if let Some(&u) = order.get(i + PREFETCH_FAR) {
-                prefetch(graph.neighbors(u as usize).as_ptr());
-            }
-            if let Some(&u) = order.get(i + PREFETCH_NEAR) {
-                for &w in graph.neighbors(u as usize) {
-                    prefetch(&node[w as usize]);
+            if PREFETCH {
+                if let Some(&u) = order.get(i + PREFETCH_FAR) {
+                    prefetch(graph.neighbors(u as usize).as_ptr());
+                }
+                if let Some(&u) = order.get(i + PREFETCH_NEAR) {
+                    for &w in graph.neighbors(u as usize) {
+                        prefetch(&node[w as usize]);
+                    }
                 }
             }
             let (vi, i) = (v as usize, i as u32);
             let mut root = u32::MAX;
-            for &w in graph.neighbors(vi) {
-                if node[w as usize].position >= i {
-                    continue; // not swept yet (no self-loops, so never v itself)
+            for chunk in graph.neighbors(vi).chunks(NEIGHBOR_CHUNK) {
+                // Branch-free compaction of the neighbours already swept: whether a neighbour comes
+                // earlier is a coin flip for the branch predictor.
+                let mut swept = [0u32; NEIGHBOR_CHUNK];
+                let mut k = 0;
+                for &w in chunk {
+                    swept[k] = w;
+                    k += usize::from(node[w as usize].position < i);
                 }
-                let r = find(node, w);
-                if root == u32::MAX {
-                    root = r;
-                    node[vi].parent = r;
-                } else if r != root {
-                    // Elder rule: the component whose oldest vertex comes first survives.
-                    let (a, b) = (roots[root as usize], roots[r as usize]);
-                    let (elder, younger) = if a.oldest_position < b.oldest_position {
-                        (a, b)
-                    } else {
-                        (b, a)
-                    };
-                    points.push(PersistencePoint {
-                        birth: values[younger.oldest as usize],
-                        death: values[vi],
-                        birth_vertex: younger.oldest as usize,
-                        death_vertex: vi,
-                        essential: false,
-                    });
-                    // Union by rank; the new root remembers the elder.
-                    let new_root = if a.rank < b.rank {
-                        node[root as usize].parent = r;
-                        r
-                    } else {
-                        node[r as usize].parent = root;
-                        root
-                    };
-                    roots[new_root as usize] = Root {
-                        oldest: elder.oldest,
-                        oldest_position: elder.oldest_position,
-                        latest: v,
-                        rank: a.rank.max(b.rank) + u32::from(a.rank == b.rank),
-                    };
-                    root = new_root;
+                for &w in &swept[..k] {
+                    let r = find(node, w);
+                    if root == u32::MAX {
+                        root = r;
+                        node[vi].parent = r;
+                    } else if r != root {
+                        // Elder rule: the component whose oldest vertex comes first survives.
+                        let (a, b) = (roots[root as usize], roots[r as usize]);
+                        let (elder, younger) = if a.oldest_position < b.oldest_position {
+                            (a, b)
+                        } else {
+                            (b, a)
+                        };
+                        points.push(PersistencePoint {
+                            birth: values[younger.oldest as usize],
+                            death: values[vi],
+                            birth_vertex: younger.oldest as usize,
+                            death_vertex: vi,
+                            essential: false,
+                        });
+                        // Union by rank; the new root remembers the elder.
+                        let new_root = if a.rank < b.rank {
+                            node[root as usize].parent = r;
+                            r
+                        } else {
+                            node[r as usize].parent = root;
+                            root
+                        };
+                        roots[new_root as usize] = Root {
+                            oldest: elder.oldest,
+                            oldest_position: elder.oldest_position,
+                            latest: v,
+                            rank: a.rank.max(b.rank) + u32::from(a.rank == b.rank),
+                        };
+                        root = new_root;
+                    }
                 }
             }
             if root == u32::MAX {
@@ -347,6 +362,10 @@ impl PersistenceWorkspace {
     }
 }
 
+/// Neighbours are filtered in chunks of this many (any degree works; this bounds a stack buffer).
+const NEIGHBOR_CHUNK: usize = 16;
+/// From this many vertices on, the sweep prefetches (below, the data sits in cache anyway).
+const PREFETCH_MIN_VERTICES: usize = 1 << 16;
 /// How many steps ahead the sweep prefetches a vertex's adjacency list.
 const PREFETCH_FAR: usize = 16;
 /// How many steps ahead the sweep prefetches the state of a vertex's neighbours.
@@ -542,6 +561,28 @@ mod tests {
         };
         let d = check_against_reference(&g, &f, inf);
         assert_eq!(d.points[0].death, f64::INFINITY);
+    }
+
+    #[test]
+    fn high_degree_vertices() {
+        // A hub joined to 50 leaves (more than one neighbour chunk) and a ring through the leaves.
+        let n = 51;
+        let mut edges: Vec<[usize; 2]> = (1..n).map(|l| [0, l]).collect();
+        edges.extend((1..n).map(|l| [l, 1 + l % (n - 1)]));
+        let g = Graph::from_edges(n, &edges).unwrap();
+        for hub in [-1.0, 0.5, 2.0] {
+            let mut f: Vec<f64> = (0..n).map(|i| ((i * 37) % 11) as f64 / 11.0).collect();
+            f[0] = hub;
+            for options in [
+                SUPER,
+                PersistenceOptions {
+                    filtration: Filtration::Sublevel,
+                    ..SUPER
+                },
+            ] {
+                check_against_reference(&g, &f, options);
+            }
+        }
     }
 
     #[test]

@@ -40,12 +40,14 @@ fn values(n: usize) -> impl Strategy<Value = Vec<f64>> {
     ]
 }
 
-/// A random graph on `1..max_n` vertices (random edges, often disconnected, with duplicates and loops
-/// in the input) and a function on it.
+/// A random graph on `1..max_n` vertices (random edges, sparse and often disconnected or dense, with
+/// duplicates and loops in the input) and a function on it.
 fn graph_and_values(max_n: usize) -> impl Strategy<Value = (Graph, Vec<f64>)> {
     (1..max_n).prop_flat_map(|n| {
         (
-            prop::collection::vec((0..n, 0..n), 0..(2 * n + 1)),
+            // Sparse (often disconnected) or dense (vertices of degree up to n - 1).
+            prop_oneof![0..(2 * n + 1), 0..(n * n + 1)]
+                .prop_flat_map(move |m| prop::collection::vec((0..n, 0..n), m)),
             values(n),
         )
             .prop_map(move |(edges, f)| {
