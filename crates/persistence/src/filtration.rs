@@ -156,10 +156,7 @@ impl PersistenceWorkspace {
                 got: values.len(),
             });
         }
-        if let Some((index, &value)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            return Err(PersistenceError::NonFiniteValue { index, value });
-        }
-        self.sort_vertices(values, options.filtration);
+        self.sort_vertices(values, options.filtration)?;
         let mut points = Vec::new();
         if n >= PREFETCH_MIN_VERTICES {
             self.sweep::<true>(graph, values, options, &mut points);
@@ -175,8 +172,12 @@ impl PersistenceWorkspace {
     }
 
     /// Fill `self.order` with the vertices in the total order and `self.node[v].position` with its
-    /// inverse.
-    fn sort_vertices(&mut self, values: &[f64], filtration: Filtration) {
+    /// inverse, checking on the way that every value is finite.
+    fn sort_vertices(
+        &mut self,
+        values: &[f64],
+        filtration: Filtration,
+    ) -> Result<(), PersistenceError> {
         let n = values.len();
         // Super-level: decreasing values come first, so invert the key.
         let flip = match filtration {
@@ -184,26 +185,42 @@ impl PersistenceWorkspace {
             Filtration::Sublevel => 0,
         };
         self.keys.clear();
-        self.keys
-            .extend(values.iter().map(|&x| ordered_bits(x) ^ flip));
+        self.keys.reserve(n);
+        let mut all_finite = true;
+        for &x in values {
+            all_finite &= x.is_finite();
+            self.keys.push(ordered_bits(x) ^ flip);
+        }
+        if !all_finite {
+            let (index, &value) = values
+                .iter()
+                .enumerate()
+                .find(|(_, v)| !v.is_finite())
+                .unwrap_or((0, &f64::NAN));
+            return Err(PersistenceError::NonFiniteValue { index, value });
+        }
         self.order.clear();
         self.order.extend(0..n as u32);
+        self.node.resize(n, Node::default());
+        if n >= SMALL_SORT && self.radix_sort() {
+            return Ok(()); // the last radix pass filled in the positions
+        }
         if n < SMALL_SORT {
             let keys = &self.keys;
             // (key, index) is a strict total order: ties by index.
             self.order.sort_unstable_by_key(|&v| (keys[v as usize], v));
-        } else {
-            self.radix_sort();
         }
-        self.node.resize(n, Node::default());
         for (i, &v) in self.order.iter().enumerate() {
             self.node[v as usize].position = i as u32;
         }
+        Ok(())
     }
 
     /// Stable LSD radix sort of `order` by `keys` (both in index order on entry, so equal keys keep
-    /// increasing indices). Digits on which every key agrees are skipped.
-    fn radix_sort(&mut self) {
+    /// increasing indices). Digits on which every key agrees are skipped; the last pass writes the
+    /// positions `node[v].position` instead of the keys. Returns whether any pass ran (if none did,
+    /// every key is equal, `order` is still the identity and the positions are not written).
+    fn radix_sort(&mut self) -> bool {
         let n = self.keys.len();
         let hist = &mut self.hist;
         hist.clear();
@@ -213,30 +230,52 @@ impl PersistenceWorkspace {
                 h[((k >> (p as u32 * RADIX_BITS)) as usize) & (RADIX_BUCKETS - 1)] += 1;
             }
         }
+        let digit =
+            |k: u64, p: usize| (k >> (p as u32 * RADIX_BITS)) as usize & (RADIX_BUCKETS - 1);
+        let first = self.keys[0];
+        let mut active = [0usize; RADIX_PASSES];
+        let mut n_active = 0;
+        for (p, h) in hist.iter().enumerate() {
+            if h[digit(first, p)] as usize != n {
+                active[n_active] = p;
+                n_active += 1;
+            }
+        }
+        let active = &active[..n_active];
+        let Some(&last) = active.last() else {
+            return false;
+        };
         self.keys_tmp.resize(n, 0);
         self.order_tmp.resize(n, 0);
-        // Local slices, so the hot loop does not reload the buffers through `self`.
+        // Local slices, so the hot loops do not reload the buffers through `self`.
         let (mut keys, mut keys_tmp) = (&mut self.keys[..], &mut self.keys_tmp[..]);
         let (mut order, mut order_tmp) = (&mut self.order[..], &mut self.order_tmp[..]);
+        let node = &mut self.node[..];
         let mut swapped = false;
-        for (p, h) in hist.iter_mut().enumerate() {
-            let shift = p as u32 * RADIX_BITS;
-            let first = (keys[0] >> shift) as usize & (RADIX_BUCKETS - 1);
-            if h[first] as usize == n {
-                continue; // every key has the same digit here
-            }
+        for &p in active {
+            let h = &mut hist[p];
             let mut sum = 0u32;
             for c in h.iter_mut() {
                 let count = *c;
                 *c = sum;
                 sum += count;
             }
-            for (&k, &v) in keys.iter().zip(order.iter()) {
-                let d = (k >> shift) as usize & (RADIX_BUCKETS - 1);
-                let at = h[d] as usize;
-                h[d] += 1;
-                keys_tmp[at] = k;
-                order_tmp[at] = v;
+            if p == last {
+                for (&k, &v) in keys.iter().zip(order.iter()) {
+                    let d = digit(k, p);
+                    let at = h[d];
+                    h[d] += 1;
+                    order_tmp[at as usize] = v;
+                    node[v as usize].position = at;
+                }
+            } else {
+                for (&k, &v) in keys.iter().zip(order.iter()) {
+                    let d = digit(k, p);
+                    let at = h[d] as usize;
+                    h[d] += 1;
+                    keys_tmp[at] = k;
+                    order_tmp[at] = v;
+                }
             }
             std::mem::swap(&mut keys, &mut keys_tmp);
             std::mem::swap(&mut order, &mut order_tmp);
@@ -247,9 +286,9 @@ impl PersistenceWorkspace {
             std::mem::swap(&mut self.keys, &mut self.keys_tmp);
             std::mem::swap(&mut self.order, &mut self.order_tmp);
         }
+        true
     }
 
-    /// The union-find sweep over `self.order`, pushing every point into `points`.
     /// With `PREFETCH`, the sweep asks for memory a few vertices ahead (worth it once the graph no
     /// longer fits in cache).
     fn sweep<const PREFETCH: bool>(
@@ -564,6 +603,25 @@ mod tests {
     }
 
     #[test]
+    fn large_constant_function_keeps_index_order() {
+        // Every radix digit agrees: no pass runs and the order stays the identity.
+        let n = 1000;
+        let g = path(n);
+        let mut ws = PersistenceWorkspace::new();
+        // Leave stale positions behind first.
+        let f: Vec<f64> = (0..n).map(|i| (n - i) as f64).collect();
+        ws.compute(&g, &f, SUPER).unwrap();
+        let d = ws.compute(&g, &vec![0.25; n], SUPER).unwrap();
+        assert_eq!(d.points, vec![pt(0.25, 0.25, 0, n - 1, true)]);
+        assert!(ws.order.iter().enumerate().all(|(i, &v)| v as usize == i));
+        assert!(ws
+            .node
+            .iter()
+            .enumerate()
+            .all(|(i, nd)| nd.position as usize == i));
+    }
+
+    #[test]
     fn high_degree_vertices() {
         // A hub joined to 50 leaves (more than one neighbour chunk) and a ring through the leaves.
         let n = 51;
@@ -637,7 +695,7 @@ mod tests {
                 filtration,
                 essential: Essential::Paired,
             };
-            ws.sort_vertices(&f, filtration);
+            ws.sort_vertices(&f, filtration).unwrap();
             let mut expected: Vec<u32> = (0..n as u32).collect();
             let key = |v: u32| match filtration {
                 Filtration::Superlevel => -f[v as usize],
@@ -645,6 +703,9 @@ mod tests {
             };
             expected.sort_by(|&a, &b| key(a).partial_cmp(&key(b)).unwrap().then(a.cmp(&b)));
             assert_eq!(ws.order, expected);
+            for (i, &v) in ws.order.iter().enumerate() {
+                assert_eq!(ws.node[v as usize].position, i as u32);
+            }
             let d = ws.compute(&g, &f, options).unwrap();
             let signed: Vec<f64> = match filtration {
                 Filtration::Superlevel => f.clone(),
