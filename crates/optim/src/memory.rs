@@ -1,10 +1,26 @@
 //! The limited-memory inverse-Hessian approximation and its two-loop recursion
 //! (Nocedal & Wright, *Numerical Optimization*, 2nd ed., Algorithm 7.4).
 
-/// Dot product `a . b`.
+/// Dot product `a . b`, summed in 8 interleaved partial sums (so that the compiler can vectorise
+/// it; the order of summation is fixed, so the result is deterministic).
 #[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0.0_f64; 8];
+    let (ac, bc) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f64 = ac
+        .remainder()
+        .iter()
+        .zip(bc.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ac.zip(bc) {
+        for k in 0..8 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + tail
 }
 
 /// Euclidean norm `||a||_2`.
