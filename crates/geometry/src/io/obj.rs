@@ -6,6 +6,8 @@
 //! other statement (`vt`, `vn`, `vp`, `o`, `g`, `s`, `usemtl`, `mtllib`, `l`, `p`, curves and
 //! surfaces, ...) is ignored; `#` starts a comment. A line whose keyword is not an identifier
 //! (letters, digits, `_`) is an error, so binary garbage is not silently read as an empty mesh.
+//! Line continuations (a `\` at the end of a line) are not supported: the `\` is reported as a bad
+//! reference.
 
 use super::{
     finish, parse_error, parse_f64, parse_i64, push_fan, show, tokens, write_atomically,
