@@ -50,6 +50,7 @@ use crate::PersistenceError;
 const NONE: usize = usize::MAX;
 const DENSE_LIMIT: usize = 40_000;
 const K_NEIGHBOURS: usize = 8;
+const ADD_PER_ROW: usize = 4;
 
 /// p-Wasserstein distance `W_{p,q}(a, b) = (min_μ Σ_x ||x - μ(x)||_q^p)^{1/p}` between two diagrams,
 /// with an optimal matching.
@@ -234,15 +235,19 @@ fn wasserstein_finite(pa: &[[f64; 2]], pb: &[[f64; 2]], g: Ground) -> (f64, Vec<
         candidate_edges(pa, pb, &d, &e, g, &mut edges);
     }
     let mut tree_b: Option<KdTree> = None;
+    let all_rows: Vec<usize> = (0..n).collect();
     let sol = loop {
-        let sol = solve_rectangular(&edges, &d, m);
+        // Re-solved from scratch on the enlarged graph: a warm start would have to reset the potential
+        // of every column it frees, which in practice cascades to nearly all rows.
+        let mut sol = Solution::new(n, m);
+        sol.solve_rows(&edges, &d, &all_rows);
         if dense {
             break sol;
         }
         let tree =
             tree_b.get_or_insert_with(|| KdTree::new(pb.iter().copied().enumerate().collect()));
-        let added = certify(pa, pb, &d, &e, g, &sol, tree, &mut edges);
-        if added == 0 {
+        let rows = certify(pa, pb, &d, &e, g, &sol, tree, &mut edges);
+        if rows.is_empty() {
             break sol;
         }
     };
@@ -319,7 +324,8 @@ fn candidate_edges(
     }
 }
 
-/// Check the dual on every pair of `E+`; add violated pairs to `edges`. Returns how many were added.
+/// Check the dual on every pair of `E+`; add the most violated pairs of each row to `edges`.
+/// Returns the rows that received edges.
 #[allow(clippy::too_many_arguments)]
 fn certify(
     pa: &[[f64; 2]],
@@ -330,15 +336,15 @@ fn certify(
     sol: &Solution,
     tree: &mut KdTree,
     edges: &mut [Vec<(u32, f64)>],
-) -> usize {
+) -> Vec<usize> {
     let scale = d.iter().chain(e.iter()).fold(0.0f64, |s, &x| s.max(x));
     let tol = 1e-12 * scale;
     let beta: Vec<f64> = tree.ids.iter().map(|&j| sol.v[j] + e[j]).collect();
     let ee: Vec<f64> = tree.ids.iter().map(|&j| e[j]).collect();
     tree.set_aux(beta, ee);
     let shrink = 1.0 - 1e-12;
-    let mut added = 0;
-    let mut found: Vec<u32> = Vec::new();
+    let mut rows = Vec::new();
+    let mut found: Vec<(f64, u32)> = Vec::new();
     for (i, &x) in pa.iter().enumerate() {
         let ui = sol.u[i];
         let di = d[i];
@@ -350,32 +356,54 @@ fn certify(
         let mut point = |pos: usize| {
             let j = tree.ids[pos];
             let c = g.cost(x, pb[j]);
-            if c < di + e[j] && c - e[j] - ui - sol.v[j] < -tol {
-                found.push(j as u32);
+            let reduced = c - e[j] - ui - sol.v[j];
+            if c < di + e[j] && reduced < -tol {
+                found.push((reduced, j as u32));
             }
         };
         tree.visit(&mut enter, &mut point);
         if found.is_empty() {
             continue;
         }
+        // Add only the most violated pairs of the row: a row whose dual is far off (a persistent
+        // point sent to the diagonal by a too sparse graph) violates with every point around it.
+        if found.len() > ADD_PER_ROW {
+            found.select_nth_unstable_by(ADD_PER_ROW, |a, b| {
+                a.0.total_cmp(&b.0).then(a.1.cmp(&b.1))
+            });
+            found.truncate(ADD_PER_ROW);
+        }
         let row = &mut edges[i];
-        for &j in &found {
+        for &(_, j) in &found {
             if let Err(at) = row.binary_search_by_key(&j, |x| x.0) {
                 let c = g.cost(x, pb[j as usize]);
                 row.insert(at, (j, c - e[j as usize]));
-                added += 1;
+                if rows.last() != Some(&i) {
+                    rows.push(i);
+                }
             }
         }
     }
-    added
+    rows
 }
 
-/// Primal and dual solution of the rectangular assignment.
+/// Primal and dual state of the rectangular assignment, with the Dijkstra scratch buffers.
+///
+/// Invariants between calls (those of successive shortest paths): every assigned row is dual
+/// feasible on all its edges (`c' - u - v >= 0`) and tight on its column; `v <= 0` everywhere and
+/// `v = 0` on every free column. Under them, augmenting the unassigned rows one by one along shortest
+/// paths ends at an optimal assignment (Crouse 2016, Sec. III).
 struct Solution {
     u: Vec<f64>,
     v: Vec<f64>,
     col4row: Vec<usize>,
     row4col: Vec<usize>,
+    m: usize,
+    dist: Vec<f64>,
+    pred: Vec<usize>,
+    stamp: Vec<u32>,
+    done: Vec<u32>,
+    gen: u32,
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -395,96 +423,103 @@ impl Ord for Key {
     }
 }
 
-/// Rectangular assignment by successive shortest augmenting paths: row `i` takes a column `j < m`
-/// from `edges[i]` (cost `c'`) or its dummy column `m + i` (cost `d[i]`); minimise the total.
-fn solve_rectangular(edges: &[Vec<(u32, f64)>], d: &[f64], m: usize) -> Solution {
-    let n = edges.len();
-    let nc = m + n;
-    let mut u = vec![0.0; n];
-    let mut v = vec![0.0; nc];
-    let mut col4row = vec![NONE; n];
-    let mut row4col = vec![NONE; nc];
-    let mut dist = vec![f64::INFINITY; nc];
-    let mut pred = vec![NONE; nc];
-    let mut stamp = vec![0u32; nc];
-    let mut done = vec![0u32; nc];
-    let mut scanned: Vec<usize> = Vec::new();
-    let mut heap: BinaryHeap<Reverse<Key>> = BinaryHeap::new();
-    for cur in 0..n {
-        let gen = cur as u32 + 1;
-        scanned.clear();
-        heap.clear();
-        let relax = |k: usize,
-                     base: f64,
-                     dist: &mut [f64],
-                     pred: &mut [usize],
-                     stamp: &mut [u32],
-                     done: &[u32],
-                     heap: &mut BinaryHeap<Reverse<Key>>,
-                     u: &[f64],
-                     v: &[f64]| {
-            let mut offer = |j: usize, c: f64| {
-                if done[j] == gen {
-                    return;
-                }
-                let nd = base + c - u[k] - v[j];
-                if stamp[j] != gen || nd < dist[j] {
-                    stamp[j] = gen;
-                    dist[j] = nd;
-                    pred[j] = k;
-                    heap.push(Reverse(Key(nd, j)));
-                }
-            };
-            for &(j, c) in &edges[k] {
-                offer(j as usize, c);
-            }
-            offer(m + k, d[k]);
-        };
-        relax(
-            cur, 0.0, &mut dist, &mut pred, &mut stamp, &done, &mut heap, &u, &v,
-        );
-        let mut sink = NONE;
-        let mut min_val = 0.0;
-        while let Some(Reverse(Key(dj, j))) = heap.pop() {
-            if done[j] == gen || dj > dist[j] {
-                continue;
-            }
-            done[j] = gen;
-            let k = row4col[j];
-            if k == NONE {
-                sink = j;
-                min_val = dj;
-                break;
-            }
-            scanned.push(j);
-            relax(
-                k, dj, &mut dist, &mut pred, &mut stamp, &done, &mut heap, &u, &v,
-            );
-        }
-        // The dummy column of `cur` is always reachable, so a sink exists.
-        debug_assert!(sink != NONE);
-        u[cur] += min_val;
-        for &j in &scanned {
-            let delta = min_val - dist[j];
-            v[j] -= delta;
-            u[row4col[j]] += delta;
-        }
-        let mut j = sink;
-        loop {
-            let i = pred[j];
-            row4col[j] = i;
-            let prev = col4row[i];
-            col4row[i] = j;
-            if i == cur {
-                break;
-            }
-            j = prev;
+impl Solution {
+    fn new(n: usize, m: usize) -> Solution {
+        let nc = m + n;
+        Solution {
+            u: vec![0.0; n],
+            v: vec![0.0; nc],
+            col4row: vec![NONE; n],
+            row4col: vec![NONE; nc],
+            m,
+            dist: vec![f64::INFINITY; nc],
+            pred: vec![NONE; nc],
+            stamp: vec![0; nc],
+            done: vec![0; nc],
+            gen: 0,
         }
     }
-    Solution {
-        u,
-        v,
-        col4row,
-        row4col,
+
+    /// Augment each row of `rows` (all unassigned) along a shortest path: row `i` takes a column
+    /// `j < m` from `edges[i]` (cost `c'`) or its dummy column `m + i` (cost `d[i]`).
+    fn solve_rows(&mut self, edges: &[Vec<(u32, f64)>], d: &[f64], rows: &[usize]) {
+        let m = self.m;
+        let mut scanned: Vec<usize> = Vec::new();
+        let mut heap: BinaryHeap<Reverse<Key>> = BinaryHeap::new();
+        for &cur in rows {
+            self.gen += 1;
+            let gen = self.gen;
+            scanned.clear();
+            heap.clear();
+            let Solution {
+                u,
+                v,
+                col4row,
+                row4col,
+                dist,
+                pred,
+                stamp,
+                done,
+                ..
+            } = self;
+            let mut relax = |k: usize,
+                             base: f64,
+                             heap: &mut BinaryHeap<Reverse<Key>>,
+                             dist: &mut [f64],
+                             done: &[u32]| {
+                let mut offer = |j: usize, c: f64| {
+                    if done[j] == gen {
+                        return;
+                    }
+                    let nd = base + c - u[k] - v[j];
+                    if stamp[j] != gen || nd < dist[j] {
+                        stamp[j] = gen;
+                        dist[j] = nd;
+                        pred[j] = k;
+                        heap.push(Reverse(Key(nd, j)));
+                    }
+                };
+                for &(j, c) in &edges[k] {
+                    offer(j as usize, c);
+                }
+                offer(m + k, d[k]);
+            };
+            relax(cur, 0.0, &mut heap, dist, done);
+            let mut sink = NONE;
+            let mut min_val = 0.0;
+            while let Some(Reverse(Key(dj, j))) = heap.pop() {
+                if done[j] == gen || dj > dist[j] {
+                    continue;
+                }
+                done[j] = gen;
+                let k = row4col[j];
+                if k == NONE {
+                    sink = j;
+                    min_val = dj;
+                    break;
+                }
+                scanned.push(j);
+                relax(k, dj, &mut heap, dist, done);
+            }
+            // The dummy column of `cur` is always reachable, so a sink exists.
+            debug_assert!(sink != NONE);
+            u[cur] += min_val;
+            for &j in &scanned {
+                let delta = min_val - dist[j];
+                v[j] -= delta;
+                u[row4col[j]] += delta;
+            }
+            let mut j = sink;
+            loop {
+                let i = pred[j];
+                row4col[j] = i;
+                let prev = col4row[i];
+                col4row[i] = j;
+                if i == cur {
+                    break;
+                }
+                j = prev;
+            }
+        }
     }
 }
