@@ -86,8 +86,10 @@ pub struct PersistenceWorkspace {
     node: Vec<Node>,
     /// Per union-find root: the component's oldest and latest vertex and the root's rank.
     root: Vec<Root>,
-    /// Radix-sort histograms, one per digit.
+    /// Radix-sort histograms, one per sorted digit.
     hist: Vec<[u32; RADIX_BUCKETS]>,
+    /// Scratch for finishing a run of keys equal on the radix-sorted digits.
+    run: Vec<(u64, u32)>,
 }
 
 /// Per-vertex state of the sweep.
@@ -118,6 +120,9 @@ const RADIX_BITS: u32 = 11;
 const RADIX_BUCKETS: usize = 1 << RADIX_BITS;
 /// Number of digits covering a `u64`.
 const RADIX_PASSES: usize = 64usize.div_ceil(RADIX_BITS as usize);
+/// At most this many digits (the highest ones that vary) are radix-sorted; ties on them are finished
+/// by comparison.
+const RADIX_MAX_PASSES: usize = 3;
 /// Below this many vertices a comparison sort beats the radix sort's histogram overhead.
 const SMALL_SORT: usize = 256;
 
@@ -216,35 +221,43 @@ impl PersistenceWorkspace {
         Ok(())
     }
 
-    /// Stable LSD radix sort of `order` by `keys` (both in index order on entry, so equal keys keep
-    /// increasing indices). Digits on which every key agrees are skipped; the last pass writes the
-    /// positions `node[v].position` instead of the keys. Returns whether any pass ran (if none did,
-    /// every key is equal, `order` is still the identity and the positions are not written).
+    /// Sort `order` by `(keys, index)` (both in index order on entry) and write the positions
+    /// `node[v].position`. Returns whether it did (if not, every key is equal, `order` is still the
+    /// identity and the positions are not written).
+    ///
+    /// A stable LSD radix sort on the highest [`RADIX_MAX_PASSES`] digits on which the keys differ
+    /// (digits where every key agrees are skipped: they cannot change the order). If lower digits
+    /// also differ, keys that agree on every sorted digit form runs, each then sorted by
+    /// `(key, index)` with a comparison sort; for continuous data these runs are short and rare.
     fn radix_sort(&mut self) -> bool {
         let n = self.keys.len();
-        let hist = &mut self.hist;
-        hist.clear();
-        hist.resize(RADIX_PASSES, [0u32; RADIX_BUCKETS]);
-        for &k in &self.keys {
-            for (p, h) in hist.iter_mut().enumerate() {
-                h[((k >> (p as u32 * RADIX_BITS)) as usize) & (RADIX_BUCKETS - 1)] += 1;
-            }
-        }
+        let first = self.keys[0];
+        let differ = self.keys.iter().fold(0u64, |acc, &k| acc | (k ^ first));
         let digit =
             |k: u64, p: usize| (k >> (p as u32 * RADIX_BITS)) as usize & (RADIX_BUCKETS - 1);
-        let first = self.keys[0];
         let mut active = [0usize; RADIX_PASSES];
         let mut n_active = 0;
-        for (p, h) in hist.iter().enumerate() {
-            if h[digit(first, p)] as usize != n {
-                active[n_active] = p;
-                n_active += 1;
+        for (p, slot) in (0..RADIX_PASSES)
+            .filter(|&p| digit(differ, p) != 0)
+            .zip(0..)
+        {
+            active[slot] = p;
+            n_active += 1;
+        }
+        if n_active == 0 {
+            return false;
+        }
+        let truncated = n_active > RADIX_MAX_PASSES;
+        let active = &active[n_active.saturating_sub(RADIX_MAX_PASSES)..n_active];
+        let last = active[active.len() - 1];
+        let hist = &mut self.hist;
+        hist.clear();
+        hist.resize(active.len(), [0u32; RADIX_BUCKETS]);
+        for &k in &self.keys {
+            for (h, &p) in hist.iter_mut().zip(active) {
+                h[digit(k, p)] += 1;
             }
         }
-        let active = &active[..n_active];
-        let Some(&last) = active.last() else {
-            return false;
-        };
         self.keys_tmp.resize(n, 0);
         self.order_tmp.resize(n, 0);
         // Local slices, so the hot loops do not reload the buffers through `self`.
@@ -252,15 +265,15 @@ impl PersistenceWorkspace {
         let (mut order, mut order_tmp) = (&mut self.order[..], &mut self.order_tmp[..]);
         let node = &mut self.node[..];
         let mut swapped = false;
-        for &p in active {
-            let h = &mut hist[p];
+        for (h, &p) in hist.iter_mut().zip(active) {
             let mut sum = 0u32;
             for c in h.iter_mut() {
                 let count = *c;
                 *c = sum;
                 sum += count;
             }
-            if p == last {
+            if p == last && !truncated {
+                // Keys are not needed after the last pass: write the positions instead.
                 for (&k, &v) in keys.iter().zip(order.iter()) {
                     let d = digit(k, p);
                     let at = h[d];
@@ -280,6 +293,38 @@ impl PersistenceWorkspace {
             std::mem::swap(&mut keys, &mut keys_tmp);
             std::mem::swap(&mut order, &mut order_tmp);
             swapped = !swapped;
+        }
+        if truncated {
+            // Runs of keys equal on every sorted digit: finish them by comparison, then write all
+            // positions.
+            let shift = active[0] as u32 * RADIX_BITS;
+            let mut start = 0;
+            while start < n {
+                let high = keys[start] >> shift;
+                let mut end = start + 1;
+                while end < n && keys[end] >> shift == high {
+                    end += 1;
+                }
+                if end - start > 1 {
+                    let run = &mut self.run;
+                    run.clear();
+                    run.extend(
+                        keys[start..end]
+                            .iter()
+                            .copied()
+                            .zip(order[start..end].iter().copied()),
+                    );
+                    run.sort_unstable();
+                    for (j, &(k, v)) in run.iter().enumerate() {
+                        keys[start + j] = k;
+                        order[start + j] = v;
+                    }
+                }
+                start = end;
+            }
+            for (i, &v) in order.iter().enumerate() {
+                node[v as usize].position = i as u32;
+            }
         }
         if swapped {
             // The sorted data sits in the `_tmp` buffers.
@@ -671,52 +716,72 @@ mod tests {
 
     #[test]
     fn radix_sort_matches_comparison_sort_and_workspace_is_reusable() {
-        // Large enough for the radix path, with many ties, negative values and both zeros.
         let n = 3000;
-        let f: Vec<f64> = (0..n)
-            .map(|i| {
-                let x = ((i * 7919) % 23) as f64 - 11.0;
-                if i % 5 == 0 {
-                    x * 1e-300
-                } else if i % 7 == 0 {
-                    -0.0
-                } else {
-                    x * 1.5
-                }
-            })
-            .collect();
+        let datasets: Vec<Vec<f64>> = vec![
+            // Many exact ties, negative values, both zeros, subnormal-scale values.
+            (0..n)
+                .map(|i| {
+                    let x = ((i * 7919) % 23) as f64 - 11.0;
+                    if i % 5 == 0 {
+                        x * 1e-300
+                    } else if i % 7 == 0 {
+                        -0.0
+                    } else {
+                        x * 1.5
+                    }
+                })
+                .collect(),
+            // Values equal on their highest bits and different in the last ones only: long runs for
+            // the comparison finish of the truncated radix sort.
+            (0..n)
+                .map(|i| {
+                    let base = [1.0, -3.0, 1e10, 2.5e-8][i % 4];
+                    f64::from_bits(f64::to_bits(base) + ((i * 7) % 13) as u64)
+                })
+                .collect(),
+            // Continuous values over a wide range: every digit varies.
+            (0..n)
+                .map(|i| ((i as f64 * 0.618_033_988_7).fract() - 0.5) * 10f64.powi((i % 9) as i32))
+                .collect(),
+            // Only the lowest digits vary (no truncation).
+            (0..n)
+                .map(|i| 1.0 + (i % 97) as f64 * f64::EPSILON)
+                .collect(),
+        ];
         let edges: Vec<[usize; 2]> = (0..n)
             .flat_map(|i| [[i, (i * 31 + 7) % n], [i, (i + 1) % n]])
             .collect();
         let g = Graph::from_edges(n, &edges).unwrap();
         let mut ws = PersistenceWorkspace::new();
-        for filtration in [Filtration::Superlevel, Filtration::Sublevel] {
-            let options = PersistenceOptions {
-                filtration,
-                essential: Essential::Paired,
-            };
-            ws.sort_vertices(&f, filtration).unwrap();
-            let mut expected: Vec<u32> = (0..n as u32).collect();
-            let key = |v: u32| match filtration {
-                Filtration::Superlevel => -f[v as usize],
-                Filtration::Sublevel => f[v as usize],
-            };
-            expected.sort_by(|&a, &b| key(a).partial_cmp(&key(b)).unwrap().then(a.cmp(&b)));
-            assert_eq!(ws.order, expected);
-            for (i, &v) in ws.order.iter().enumerate() {
-                assert_eq!(ws.node[v as usize].position, i as u32);
+        for f in &datasets {
+            for filtration in [Filtration::Superlevel, Filtration::Sublevel] {
+                let options = PersistenceOptions {
+                    filtration,
+                    essential: Essential::Paired,
+                };
+                ws.sort_vertices(f, filtration).unwrap();
+                let mut expected: Vec<u32> = (0..n as u32).collect();
+                let key = |v: u32| match filtration {
+                    Filtration::Superlevel => -f[v as usize],
+                    Filtration::Sublevel => f[v as usize],
+                };
+                expected.sort_by(|&a, &b| key(a).partial_cmp(&key(b)).unwrap().then(a.cmp(&b)));
+                assert_eq!(ws.order, expected);
+                for (i, &v) in ws.order.iter().enumerate() {
+                    assert_eq!(ws.node[v as usize].position, i as u32);
+                }
+                let d = ws.compute(&g, f, options).unwrap();
+                let signed: Vec<f64> = match filtration {
+                    Filtration::Superlevel => f.clone(),
+                    Filtration::Sublevel => f.iter().map(|x| -x).collect(),
+                };
+                assert_eq!(d.len(), local_maxima_count(&g, &signed).unwrap());
+                // Reuse on a smaller graph, then again on the large one: same answer.
+                let small = path(4);
+                ws.compute(&small, &[0.0, 2.0, 1.0, 3.0], options).unwrap();
+                assert_eq!(ws.compute(&g, f, options).unwrap(), d);
+                assert_eq!(persistence(&g, f, options).unwrap(), d);
             }
-            let d = ws.compute(&g, &f, options).unwrap();
-            let signed: Vec<f64> = match filtration {
-                Filtration::Superlevel => f.clone(),
-                Filtration::Sublevel => f.iter().map(|x| -x).collect(),
-            };
-            assert_eq!(d.len(), local_maxima_count(&g, &signed).unwrap());
-            // Reuse on a smaller graph, then again on the large one: same answer.
-            let small = path(4);
-            ws.compute(&small, &[0.0, 2.0, 1.0, 3.0], options).unwrap();
-            assert_eq!(ws.compute(&g, &f, options).unwrap(), d);
-            assert_eq!(persistence(&g, &f, options).unwrap(), d);
         }
     }
 }

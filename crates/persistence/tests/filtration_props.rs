@@ -202,6 +202,44 @@ proptest! {
     }
 }
 
+/// Values for graphs large enough for the radix sort: ties, values differing in their last bits
+/// only, or continuous over many magnitudes.
+fn large_values(n: usize) -> impl Strategy<Value = Vec<f64>> {
+    prop_oneof![
+        values(n),
+        prop::collection::vec(
+            (prop::sample::select(vec![1.0, -2.0, 3e-5, 7e8]), 0u64..8)
+                .prop_map(|(b, ulps)| f64::from_bits(f64::to_bits(b) + ulps)),
+            n
+        ),
+        prop::collection::vec(
+            (-1.0f64..1.0, -20i32..20).prop_map(|(m, e)| m * 2f64.powi(e)),
+            n
+        ),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    #[test]
+    fn large_graphs_equal_brute_force(
+        (g, f) in (256usize..400).prop_flat_map(|n| {
+            (prop::collection::vec((0..n, 0..n), 0..(2 * n)), large_values(n)).prop_map(
+                move |(edges, f)| {
+                    let edges: Vec<[usize; 2]> = edges.into_iter().map(|(a, b)| [a, b]).collect();
+                    (Graph::from_edges(n, &edges).unwrap(), f)
+                },
+            )
+        })
+    ) {
+        for options in [ALL_OPTIONS[0], ALL_OPTIONS[3]] {
+            let fast = persistence(&g, &f, options).unwrap();
+            prop_assert_eq!(&fast, &persistence_brute_force(&g, &f, options).unwrap());
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
 
