@@ -330,3 +330,19 @@ fn every_finding_displays_on_one_line_and_the_report_serialises() {
     assert!(kinds_json.contains(&"repeated_index_in_face"));
     assert!(kinds_json.contains(&"unreferenced_vertex"));
 }
+
+#[test]
+fn faust_scan_is_a_closed_connected_surface_when_present() {
+    let path = std::path::Path::new("/work/shared/data/faust/tr_reg_000.ply");
+    if !path.exists() {
+        eprintln!("FAUST file {} absent: skipping", path.display());
+        return;
+    }
+    let m = tofu_geometry::io::read_mesh(path).unwrap();
+    let r = validate(&m);
+    eprintln!("{r}");
+    assert_eq!((r.n_vertices, r.n_faces), (6890, 13776));
+    assert_eq!(r.n_components, 1);
+    assert_eq!(r.n_boundary_edges, 0);
+    assert_eq!(r.euler_characteristic, 2);
+}
