@@ -22,6 +22,9 @@ use rayon::prelude::*;
 /// of threads.
 const SOLVE_GROUP: usize = 2;
 
+/// Maximum number of refinement steps ([`refine`]) per convergence check.
+const REFINE_STEPS: usize = 3;
+
 /// `W - sigma A` with the diagonal always present (only the lower triangle is used).
 fn shifted_matrix(
     w: &SparseColMat<usize, f64>,
@@ -247,6 +250,64 @@ fn orthonormalize_block(
     bm
 }
 
+/// One step of inverse subspace iteration followed by Rayleigh-Ritz for the pencil `(W, A)`:
+/// `X = (W - sigma A)^{-1} A Phi`, columns scaled to unit A-norm, then the `k x k` problem
+/// `X^T W X c = lambda X^T A X c` solved through `G^{-1/2}` (`G = X^T A X ~ I`). Besides one more
+/// step of convergence, this removes the unstructured rounding noise that the Krylov arithmetic
+/// leaves in the Ritz vectors (noise that `W` amplifies by `max W_ii / A_ii`): the new vectors come
+/// out of a backward-stable solve and an almost diagonal recombination. Cost: `k` solves, `O(n k^2)`.
+fn refine(
+    w: &SparseColMat<usize, f64>,
+    mass: &[f64],
+    factor: &Factor,
+    phi: MatRef<'_, f64>,
+) -> Result<Mat<f64>, GeometryError> {
+    let (n, k) = (phi.nrows(), phi.ncols());
+    let mut x = Mat::from_fn(n, k, |i, c| mass[i] * phi[(i, c)]);
+    factor.solve_in_place(x.as_mut());
+    for c in 0..k {
+        let nrm = (0..n)
+            .map(|i| mass[i] * x[(i, c)] * x[(i, c)])
+            .sum::<f64>()
+            .sqrt();
+        for i in 0..n {
+            x[(i, c)] /= nrm;
+        }
+    }
+    let ax = Mat::from_fn(n, k, |i, c| mass[i] * x[(i, c)]);
+    let cols: Vec<Vec<f64>> = (0..k)
+        .into_par_iter()
+        .map(|c| {
+            let xc: Vec<f64> = (0..n).map(|i| x[(i, c)]).collect();
+            let mut y = vec![0.0; n];
+            sym_matvec(w, &xc, &mut y);
+            y
+        })
+        .collect();
+    let wx = Mat::from_fn(n, k, |i, c| cols[c][i]);
+    let sym = |m: Mat<f64>| Mat::from_fn(k, k, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]));
+    let g = sym(gram(x.as_ref(), ax.as_ref()));
+    let kk = sym(gram(x.as_ref(), wx.as_ref()));
+    let (gd, gq) = dense_symmetric_eigen(g.as_ref())?;
+    if !(gd[0] > 1e-8) {
+        return Err(GeometryError::Numerical(format!(
+            "refinement: the iterated basis is numerically dependent (smallest Gram eigenvalue {:e})",
+            gd[0]
+        )));
+    }
+    let ginv_half = Mat::from_fn(k, k, |i, j| {
+        (0..k)
+            .map(|l| gq[(i, l)] * gq[(j, l)] / gd[l].sqrt())
+            .sum::<f64>()
+    });
+    let t = sym(&ginv_half * &kk * &ginv_half);
+    let (_, u) = dense_symmetric_eigen(t.as_ref())?;
+    let coef = &ginv_half * &u;
+    let mut out = Mat::<f64>::zeros(n, k);
+    chunked_mul(out.as_mut(), Accum::Replace, x.as_ref(), coef.as_ref(), 1.0);
+    Ok(out)
+}
+
 /// The `k` smallest eigenpairs of `W phi = lambda A phi` by block thick-restart Lanczos on the
 /// shift-invert operator, whatever `n` (the parent module describes the method and guarantees).
 /// Memory `O(n m)` with `m = 2k + 2 BLOCK` (capped by `MEMORY_BUDGET`); time: one sparse
@@ -280,17 +341,6 @@ pub fn lanczos_eigenpairs(
     let d: Vec<f64> = mass.iter().map(|x| x.sqrt()).collect();
     let dinv: Vec<f64> = d.iter().map(|x| 1.0 / x).collect();
     let factor = Factor::new(&shifted_matrix(w, mass, sigma), sigma)?;
-
-    // Gershgorin bound on ||C||, for the rounding floor of the residual estimates.
-    let gersh = (0..n)
-        .map(|j| {
-            w.row_idx_of_col(j)
-                .zip(w.val_of_col(j).iter())
-                .map(|(i, v)| v.abs() * dinv[i] * dinv[j])
-                .sum::<f64>()
-        })
-        .fold(0.0f64, f64::max);
-    let est_floor = 64.0 * f64::EPSILON * (gersh + sigma.abs());
 
     let op = |q: MatRef<'_, f64>| -> Mat<f64> {
         let mut x = Mat::<f64>::zeros(n, q.ncols());
@@ -339,6 +389,7 @@ pub fn lanczos_eigenpairs(
     let mut last_b = Mat::<f64>::zeros(b, b);
     let mut target = options.tolerance;
     let mut previous_worst = f64::INFINITY;
+    let mut previous_est = f64::INFINITY;
     let mut restart = 0usize;
     loop {
         // Expand the basis until it holds (about) m vectors.
@@ -382,19 +433,31 @@ pub fn lanczos_eigenpairs(
         };
         let z_res = shifted_c(v.subcols(j, b));
         let g = gram(z_res.as_ref(), z_res.as_ref());
-        let converged = desc[..k].iter().all(|&i| {
-            let z = coupling(i);
-            let mut q = 0.0;
-            for r in 0..b {
-                for c in 0..b {
-                    q += z[r] * g[(r, c)] * z[c];
+        // Worst ratio of the wanted Ritz residual estimates to the internal target.
+        let est_worst = desc[..k]
+            .iter()
+            .map(|&i| {
+                let z = coupling(i);
+                let mut q = 0.0;
+                for r in 0..b {
+                    for c in 0..b {
+                        q += z[r] * g[(r, c)] * z[c];
+                    }
                 }
-            }
-            let est = q.max(0.0).sqrt() / theta_asc[i];
-            est <= target.max(est_floor)
-        });
+                q.max(0.0).sqrt() / theta_asc[i] / target
+            })
+            .fold(
+                0.0f64,
+                |a, x| if x.is_nan() { f64::INFINITY } else { a.max(x) },
+            );
+        let converged = est_worst <= 1.0;
+        // The estimates stopped improving (rounding in the Krylov relation): look at the truth.
+        let est_stalled = est_worst >= 0.5 * previous_est;
+        previous_est = est_worst;
 
-        if converged || restart >= options.max_restarts {
+        // Check the true residuals when the estimates say converged, stall, or are within 1e3 of
+        // the target (refinement typically gains 10-100x), and at the last restart.
+        if converged || est_stalled || est_worst <= 1e3 || restart >= options.max_restarts {
             let sk = Mat::from_fn(j, k, |r, c| s[(r, desc[c])]);
             let mut y = Mat::<f64>::zeros(n, k);
             chunked_mul(
@@ -405,18 +468,40 @@ pub fn lanczos_eigenpairs(
                 1.0,
             );
             let phi = Mat::from_fn(n, k, |i, c| y[(i, c)] * dinv[i]);
-            let checked = check_pairs(w, mass, phi, options.tolerance);
             let worst_of = |r: &[f64]| {
                 r.iter().fold(
                     0.0f64,
                     |a, &x| if x.is_nan() { f64::INFINITY } else { a.max(x) },
                 )
             };
-            let worst = worst_of(&checked.ratios);
+            // Up to REFINE_STEPS refinements while they keep halving the worst residual.
+            // A failed refinement (dependent iterated basis) falls back to the Ritz vectors.
+            let mut phi = refine(w, mass, &factor, phi.as_ref()).unwrap_or(phi);
+            let mut checked = check_pairs(w, mass, phi.clone(), options.tolerance);
+            let mut worst = worst_of(&checked.ratios);
+            for _ in 1..REFINE_STEPS {
+                if worst <= 1.0 {
+                    break;
+                }
+                let Ok(next) = refine(w, mass, &factor, phi.as_ref()) else {
+                    break;
+                };
+                let next_checked = check_pairs(w, mass, next.clone(), options.tolerance);
+                let next_worst = worst_of(&next_checked.ratios);
+                if next_worst > 0.5 * worst {
+                    if next_worst < worst {
+                        checked = next_checked;
+                        worst = next_worst;
+                    }
+                    break;
+                }
+                phi = next;
+                checked = next_checked;
+                worst = next_worst;
+            }
             let hard_ok = worst_of(&checked.hard) <= 1.0;
-            // Stagnation: the true residuals stopped improving, or the estimates cannot be asked
-            // for more (their target is at the rounding floor).
-            let stagnated = worst >= 0.9 * previous_worst || target <= est_floor;
+            // Stagnation: the true residuals stopped improving since the previous check.
+            let stagnated = worst >= 0.9 * previous_worst;
             if worst <= 1.0 || (hard_ok && (stagnated || restart >= options.max_restarts)) {
                 return Ok((checked.eigenvalues, checked.vectors));
             }

@@ -25,8 +25,14 @@
 //!   relation, `||(C - mu) y|| = ||(C - sigma) R z|| / theta` with `R z` the residual of
 //!   `(C - sigma)^{-1} y = theta y + R z`, which costs one sparse product with the residual block
 //!   per restart. When every wanted estimate is below the target, the true residuals
-//!   [`relative_residuals`] are computed from the Ritz vectors; if one is still above the target the
-//!   iteration goes on with a tighter internal target.
+//!   [`relative_residuals`] are computed — the same happens when the estimates stall or come within
+//!   `1e3` of the target — after up to 3 steps of *refinement* (one inverse subspace iteration
+//!   `(W - sigma A)^{-1} A Phi` followed by Rayleigh-Ritz for `(W, A)`). The refinement matters:
+//!   the Krylov arithmetic leaves unstructured rounding noise of relative size `eps` in the Ritz
+//!   vectors, which `W` amplifies by `max_i W_ii / A_ii` (about `1e7` on FAUST meshes, whose
+//!   slivers have tiny masses), so raw Ritz vectors stall near `1e-8`; one refinement, whose
+//!   errors come from a backward-stable solve, brings them to about `1e-10`. If a residual is
+//!   still above the target the iteration goes on with a tighter internal target.
 //!
 //! # Guarantees
 //! Eigenvalues ascending (Rayleigh quotients `phi^T W phi`), `Phi^T A Phi = I` to rounding. With

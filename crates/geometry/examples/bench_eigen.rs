@@ -1,0 +1,161 @@
+//! Benchmark of the Laplace-Beltrami basis: assembly of the cotangent stiffness and lumped mass,
+//! then factorisation + block Lanczos for each requested k. Prints one JSON object on stdout.
+//!
+//! ```text
+//! bench_eigen (--vertices V.npy --faces F.npy | --mesh shape.{off,ply,obj} | --icosphere S)
+//!             [--subdivide N] [--k 100,200,300] [--shift SIGMA] [--export DIR]
+//! ```
+//! `--subdivide N` splits every triangle into four (edge midpoints, no smoothing) N times, to
+//! make large meshes from a real one. `--export DIR` writes `W_rows.npy`, `W_cols.npy`, `W_vals.npy`
+//! (COO triplets of W, int64/float64), `mass.npy` and `eigenvalues_k{K}.npy` so that a peer can
+//! solve the very same problem (see `bench/eigen.py`).
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use tofu_geometry::eigen::{relative_residuals, smallest_generalized_eigenpairs, EigenOptions};
+use tofu_geometry::laplacian::{cotangent_stiffness, lumped_mass, MassKind};
+use tofu_geometry::shapes::icosphere;
+use tofu_geometry::TriMesh;
+
+type BoxError = Box<dyn std::error::Error>;
+
+fn read_npy_f64(path: &Path) -> Result<(Vec<u64>, Vec<f64>), BoxError> {
+    let bytes = std::fs::read(path)?;
+    let npy = npyz::NpyFile::new(&bytes[..])?;
+    let shape = npy.shape().to_vec();
+    Ok((shape, npy.into_vec::<f64>()?))
+}
+
+fn read_npy_i64(path: &Path) -> Result<(Vec<u64>, Vec<i64>), BoxError> {
+    let bytes = std::fs::read(path)?;
+    let npy = npyz::NpyFile::new(&bytes[..])?;
+    let shape = npy.shape().to_vec();
+    Ok((shape, npy.into_vec::<i64>()?))
+}
+
+fn mesh_from_npy(v: &Path, f: &Path) -> Result<TriMesh, BoxError> {
+    let (vs, vd) = read_npy_f64(v)?;
+    let (fs, fd) = read_npy_i64(f)?;
+    if vs.len() != 2 || vs[1] != 3 || fs.len() != 2 || fs[1] != 3 {
+        return Err(
+            format!("expected n x 3 vertices and m x 3 faces, got {vs:?} and {fs:?}").into(),
+        );
+    }
+    let vertices = vd.chunks(3).map(|c| [c[0], c[1], c[2]]).collect();
+    let faces = fd
+        .chunks(3)
+        .map(|c| [c[0] as usize, c[1] as usize, c[2] as usize])
+        .collect();
+    Ok(TriMesh::new(vertices, faces)?)
+}
+
+fn subdivide(mesh: &TriMesh) -> TriMesh {
+    let mut v = mesh.vertices().to_vec();
+    let mut mid: HashMap<(usize, usize), usize> = HashMap::new();
+    let mut f = Vec::with_capacity(4 * mesh.n_faces());
+    let mut midpoint = |a: usize, b: usize, v: &mut Vec<[f64; 3]>| {
+        *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+            let (p, q) = (v[a], v[b]);
+            v.push([
+                0.5 * (p[0] + q[0]),
+                0.5 * (p[1] + q[1]),
+                0.5 * (p[2] + q[2]),
+            ]);
+            v.len() - 1
+        })
+    };
+    for &[a, b, c] in mesh.faces() {
+        let ab = midpoint(a, b, &mut v);
+        let bc = midpoint(b, c, &mut v);
+        let ca = midpoint(c, a, &mut v);
+        f.extend_from_slice(&[[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+    }
+    TriMesh::new(v, f).expect("subdivision keeps indices valid")
+}
+
+fn main() -> Result<(), BoxError> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let get = |name: &str| {
+        args.iter()
+            .position(|a| a == name)
+            .and_then(|i| args.get(i + 1).cloned())
+    };
+    let mut mesh = if let (Some(v), Some(f)) = (get("--vertices"), get("--faces")) {
+        mesh_from_npy(Path::new(&v), Path::new(&f))?
+    } else if let Some(p) = get("--mesh") {
+        tofu_geometry::io::read_mesh(Path::new(&p))?
+    } else if let Some(s) = get("--icosphere") {
+        icosphere(s.parse()?)
+    } else {
+        return Err("give --vertices V.npy --faces F.npy, --mesh PATH or --icosphere S".into());
+    };
+    let subdivisions: usize = get("--subdivide")
+        .map(|s| s.parse())
+        .transpose()?
+        .unwrap_or(0);
+    for _ in 0..subdivisions {
+        mesh = subdivide(&mesh);
+    }
+    let ks: Vec<usize> = get("--k")
+        .unwrap_or_else(|| "100".into())
+        .split(',')
+        .map(|s| s.trim().parse())
+        .collect::<Result<_, _>>()?;
+    let shift: Option<f64> = get("--shift").map(|s| s.parse()).transpose()?;
+    let export = get("--export").map(PathBuf::from);
+
+    let t = Instant::now();
+    let w = cotangent_stiffness(&mesh);
+    let mass = lumped_mass(&mesh, MassKind::Barycentric);
+    let assembly = t.elapsed().as_secs_f64();
+
+    if let Some(dir) = &export {
+        std::fs::create_dir_all(dir)?;
+        let (mut r, mut c, mut x) = (Vec::new(), Vec::new(), Vec::new());
+        for j in 0..w.ncols() {
+            for (i, v) in w.row_idx_of_col(j).zip(w.val_of_col(j).iter()) {
+                r.push(i as i64);
+                c.push(j as i64);
+                x.push(*v);
+            }
+        }
+        npyz::to_file_1d(dir.join("W_rows.npy"), r)?;
+        npyz::to_file_1d(dir.join("W_cols.npy"), c)?;
+        npyz::to_file_1d(dir.join("W_vals.npy"), x)?;
+        npyz::to_file_1d(dir.join("mass.npy"), mass.clone())?;
+    }
+
+    let options = EigenOptions {
+        shift,
+        ..EigenOptions::default()
+    };
+    let mut runs = Vec::new();
+    for &k in &ks {
+        let t = Instant::now();
+        let (values, vectors) = smallest_generalized_eigenpairs(&w, &mass, k, &options)?;
+        let solve = t.elapsed().as_secs_f64();
+        let res = relative_residuals(&w, &mass, &values, &vectors);
+        let max_res = res.iter().copied().fold(0.0f64, f64::max);
+        if let Some(dir) = &export {
+            npyz::to_file_1d(dir.join(format!("eigenvalues_k{k}.npy")), values.clone())?;
+        }
+        runs.push(serde_json::json!({
+            "k": k,
+            "eigen_s": solve,
+            "max_relative_residual": max_res,
+            "lambda_1": values.get(1).copied(),
+            "lambda_k": values.last().copied(),
+        }));
+    }
+    let out = serde_json::json!({
+        "n": mesh.n_vertices(),
+        "faces": mesh.n_faces(),
+        "area": mass.iter().sum::<f64>(),
+        "threads": rayon::current_num_threads(),
+        "assembly_s": assembly,
+        "runs": runs,
+    });
+    println!("{out}");
+    Ok(())
+}
