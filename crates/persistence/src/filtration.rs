@@ -30,13 +30,29 @@
 //!
 //! # Implementation and cost
 //!
-//! `O(N + E α(N))` after an `O(N)` least-significant-digit radix sort of the vertices (each value mapped
-//! to a totally ordered `u64`, stable on the index so ties come out by index), then a union-find with path
-//! halving and union by rank, which also records each root's oldest and latest vertex. Neighbours are read
-//! from the graph's CSR arrays. [`PersistenceWorkspace`] keeps every buffer, so a repeated call on a
-//! graph of the same size allocates nothing but the output diagram. The union-find and the radix sort are
-//! hand-written: they are a few dozen lines each, and the general-purpose crates for either would add an
-//! indirection (closures over keys, `usize` indices) this hot loop does not need.
+//! `O(N + E α(N) + P log P)` time for `P` points on continuous data (`O(N log N + E α(N))` at worst, see
+//! below), `O(N)` scratch memory:
+//!
+//! 1. Each value is mapped to a `u64` whose unsigned order is the numeric order (inverted for
+//!    super-level), checking finiteness on the way.
+//! 2. The vertices are sorted by `(key, index)`: a stable least-significant-digit radix sort (11-bit
+//!    digits) on the at most three highest digits on which the keys differ; keys that agree on those
+//!    digits form runs that are finished by a comparison sort on `(key, index)`. For continuous data the
+//!    runs are short and rare; values that agree on their top ~33 varying bits degrade gracefully to a
+//!    comparison sort. Graphs with fewer than 256 vertices use a comparison sort directly.
+//! 3. The sweep: a union-find with path halving and union by rank, each root recording its
+//!    component's oldest vertex (the elder) and latest vertex. Per vertex, the already swept neighbours
+//!    are picked from the graph's CSR list without branches (that test is a coin flip for the branch
+//!    predictor), and on graphs of 65 536 vertices or more the adjacency and union-find state of
+//!    vertices a few steps ahead in the order are prefetched (the order jumps all over memory).
+//! 4. One essential point per remaining root; the diagram is sorted by [`Diagram::sort_by_persistence`].
+//!
+//! [`PersistenceWorkspace`] keeps every buffer, so a repeated call on a graph of the same size
+//! allocates nothing but the output diagram. The union-find and the radix sort are hand-written: each
+//! is a few dozen lines, and the general-purpose crates for either would add an indirection (closures
+//! over keys, `usize` indices, no fused position output) this hot loop does not need. Measured against
+//! a plain `sort_unstable_by(f64::total_cmp)` of the values and against gudhi by
+//! `bench/persistence.py`.
 
 use crate::{Diagram, Essential, Filtration, Graph, PersistenceError, PersistencePoint};
 
@@ -54,7 +70,8 @@ pub struct PersistenceOptions {
 ///
 /// See the [module documentation](self) for the exact total order, the elder rule and the essential
 /// classes. The diagram has one point per local maximum (minimum for sub-level) of the total order, sorted
-/// with [`Diagram::sort_by_persistence`]. Cost `O(N + E α(N))` time and `O(N)` scratch memory, allocated
+/// with [`Diagram::sort_by_persistence`]. Cost `O(N + E α(N) + P log P)` time for continuous data (see
+/// the module documentation for the worst case) and `O(N)` scratch memory, allocated
 /// for this call; use a [`PersistenceWorkspace`] to reuse it.
 ///
 /// # Errors
