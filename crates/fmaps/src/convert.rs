@@ -13,7 +13,7 @@
 //! [`p2p_21_from_fmap_12_adjoint`] compares `Phi1[x, :]` with `(Phi2 C)[y, :]` instead (exact when
 //! `C` is orthonormal, and the better-posed one when `k2 > k1`).
 
-use crate::nearest::nearest_rows;
+use crate::nearest::{nearest_rows, nearest_rows_pruned};
 use crate::FmapError;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
@@ -145,13 +145,30 @@ pub(crate) fn p2p_from_fmap_into(
         1.0,
         Par::Seq,
     );
-    nearest_rows(emb.as_ref(), phi2)
+    nearest_spectral(emb.as_ref(), phi2)
+}
+
+/// Point sets of at least this many rows are searched with [`nearest_rows_pruned`] (spectral
+/// embeddings of surfaces prune well), smaller ones with the dense [`nearest_rows`]; both return the
+/// same indices.
+pub const PRUNE_MIN_POINTS: usize = 2048;
+
+fn nearest_spectral(
+    points: MatRef<'_, f64>,
+    queries: MatRef<'_, f64>,
+) -> Result<Vec<usize>, FmapError> {
+    if points.nrows() >= PRUNE_MIN_POINTS {
+        nearest_rows_pruned(points, queries)
+    } else {
+        nearest_rows(points, queries)
+    }
 }
 
 /// The point map `p2p_21` (length `n2`) of a functional map `fmap_12` (`k2 x k1`): for each vertex
 /// `y` of shape 2, `p2p_21[y] = argmin_x || Phi2[y, :k2] - (Phi1[:, :k1] C^T)[x, :] ||` with `C =
 /// fmap_12`, an exact nearest neighbour (ties to the smallest index, see [`crate::nearest`]). Cost
-/// `2 n1 k1 k2` flops for the embedding plus `2 n1 n2 k2` for the search.
+/// `2 n1 k1 k2` flops for the embedding plus the search: dense (`2 n1 n2 k2` flops) below
+/// [`PRUNE_MIN_POINTS`] points, cluster-pruned above (typically a few percent of that).
 ///
 /// # Errors
 /// [`FmapError::Dimension`] if `fmap_12` is empty or larger than the bases; those of
@@ -185,7 +202,7 @@ pub fn p2p_21_from_fmap_12_adjoint(
     let phi2 = basis2.vectors.as_ref().subcols(0, k2);
     let mut emb = Mat::zeros(phi2.nrows(), k1);
     matmul(emb.as_mut(), Accum::Replace, phi2, fmap_12, 1.0, Par::Seq);
-    nearest_rows(basis1.vectors.as_ref().subcols(0, k1), emb.as_ref())
+    nearest_spectral(basis1.vectors.as_ref().subcols(0, k1), emb.as_ref())
 }
 
 /// Composition of point maps: `p2p_31[z] = p2p_21[p2p_32[z]]` (vertex `z` of shape 3 goes to shape

@@ -2,7 +2,9 @@
 
 use faer::Mat;
 use proptest::prelude::*;
-use tofu_fmaps::nearest::{nearest_rows, nearest_rows_brute, POINT_TILE, QUERY_TILE};
+use tofu_fmaps::nearest::{
+    nearest_rows, nearest_rows_brute, nearest_rows_pruned, POINT_TILE, QUERY_TILE,
+};
 use tofu_fmaps::FmapError;
 
 fn mat(rows: &[Vec<f64>], k: usize) -> Mat<f64> {
@@ -20,8 +22,9 @@ proptest! {
         qs in prop::collection::vec(prop::collection::vec(-3.0f64..3.0, 24), 0..80),
     ) {
         let (p, q) = (mat(&pts, k), mat(&qs, k));
-        prop_assert_eq!(nearest_rows(p.as_ref(), q.as_ref()).unwrap(),
-                        nearest_rows_brute(p.as_ref(), q.as_ref()).unwrap());
+        let brute = nearest_rows_brute(p.as_ref(), q.as_ref()).unwrap();
+        prop_assert_eq!(&nearest_rows(p.as_ref(), q.as_ref()).unwrap(), &brute);
+        prop_assert_eq!(&nearest_rows_pruned(p.as_ref(), q.as_ref()).unwrap(), &brute);
     }
 
     /// Small integer coordinates plus a huge common offset: exact ties and heavy cancellation in
@@ -35,8 +38,9 @@ proptest! {
     ) {
         let p = Mat::from_fn(pts.len(), k, |i, j| offset + pts[i][j] as f64 * 0.5);
         let q = Mat::from_fn(qs.len(), k, |i, j| offset + qs[i][j] as f64 * 0.5 + 0.25 * ((i + j) % 2) as f64);
-        prop_assert_eq!(nearest_rows(p.as_ref(), q.as_ref()).unwrap(),
-                        nearest_rows_brute(p.as_ref(), q.as_ref()).unwrap());
+        let brute = nearest_rows_brute(p.as_ref(), q.as_ref()).unwrap();
+        prop_assert_eq!(&nearest_rows(p.as_ref(), q.as_ref()).unwrap(), &brute);
+        prop_assert_eq!(&nearest_rows_pruned(p.as_ref(), q.as_ref()).unwrap(), &brute);
     }
 }
 
@@ -46,10 +50,26 @@ fn several_tiles() {
     let (n, m, k) = (POINT_TILE + 777, QUERY_TILE * 2 + 13, 7);
     let p = Mat::from_fn(n, k, |i, j| (((i % 1500) * 31 + j * 17) % 101) as f64 / 7.0);
     let q = Mat::from_fn(m, k, |i, j| ((i * 13 + j * 29) % 97) as f64 / 6.5);
-    assert_eq!(
-        nearest_rows(p.as_ref(), q.as_ref()).unwrap(),
-        nearest_rows_brute(p.as_ref(), q.as_ref()).unwrap()
-    );
+    let brute = nearest_rows_brute(p.as_ref(), q.as_ref()).unwrap();
+    assert_eq!(nearest_rows(p.as_ref(), q.as_ref()).unwrap(), brute);
+    assert_eq!(nearest_rows_pruned(p.as_ref(), q.as_ref()).unwrap(), brute);
+}
+
+/// A noisy curve in R^40 (low intrinsic dimension, as spectral embeddings): the pruned search
+/// equals the brute force, also with noisy queries off the curve.
+#[test]
+fn pruned_on_a_curve() {
+    let (n, k) = (3000, 40);
+    let curve = |t: f64, j: usize| ((j + 1) as f64 * t).sin() / (1.0 + j as f64).sqrt();
+    let p = Mat::from_fn(n, k, |i, j| {
+        curve(i as f64 * 0.002, j) + 1e-3 * (((i * 7 + j * 3) % 11) as f64 - 5.0)
+    });
+    let q = Mat::from_fn(700, k, |i, j| {
+        curve(i as f64 * 0.0087 + 0.3, j) + 0.05 * (((i * 5 + j) % 7) as f64 - 3.0)
+    });
+    let brute = nearest_rows_brute(p.as_ref(), q.as_ref()).unwrap();
+    assert_eq!(nearest_rows_pruned(p.as_ref(), q.as_ref()).unwrap(), brute);
+    assert_eq!(nearest_rows(p.as_ref(), q.as_ref()).unwrap(), brute);
 }
 
 #[test]
@@ -61,6 +81,10 @@ fn rejects_bad_input() {
     ));
     assert!(matches!(
         nearest_rows(Mat::<f64>::zeros(0, 2).as_ref(), p.as_ref()),
+        Err(FmapError::InvalidArgument(_))
+    ));
+    assert!(matches!(
+        nearest_rows_pruned(Mat::<f64>::zeros(0, 2).as_ref(), p.as_ref()),
         Err(FmapError::InvalidArgument(_))
     ));
     let mut bad = Mat::<f64>::zeros(3, 2);

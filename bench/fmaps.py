@@ -1,0 +1,104 @@
+#!/usr/bin/env python3
+"""Functional maps: tofu vs pyFM (pyfmaps) on the same bases, FAUST tr_reg_000 -> tr_reg_001.
+
+Inputs: our Laplace-Beltrami bases (K_BASIS = 100 eigenpairs, cotangent stiffness, lumped mass) of
+/work/shared/data/faust/tr_reg_000.ply (shape 1) and tr_reg_001.ply (shape 2), computed by the Rust
+example and exported as .npy, so both libraries see the same Phi, A and eigenvalues. The initial map
+fmap_12 (50 x 50) is Phi2^T A2 Phi1 of the identity correspondence (FAUST is registered) plus Gaussian
+noise of standard deviation NOISE per entry (seeded), a stand-in for a descriptor-based map.
+
+Timed (wall clock, median of REPS; ours with all rayon threads, pyFM with its default n_jobs and
+numpy's BLAS threads):
+  p2p conversion    p2p_21 from the 50 x 50 fmap_12: ours p2p_21_from_fmap_12 (embedding + exact
+                    pruned nearest neighbours), pyFM spectral.FM_to_p2p (embedding + its knn_query).
+  ZoomOut 50->100   ours zoomout_refine(ZoomOutOptions::from_to(50, 100)) returning fmap_12 (100 x 100)
+                    and p2p_21; pyFM refine.zoomout.zoomout_refine(nit=50, step=1, A2=diag(mass2),
+                    return_p2p=True). Same iterations (50 conversions + the final p2p).
+Also printed: the dense blocked search alone (nearest_rows, GFLOP/s of its 2 n1 n2 k products) and the
+agreement of our p2p maps with pyFM's (they compute the same argmin; differences come only from
+distance ties/rounding inside the knn backend) and the fraction of vertices mapped to the ground truth.
+
+Run: /work/venv/bin/python bench/fmaps.py   (builds the example in release mode first)
+"""
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import scipy.sparse as sp
+
+import pyFM.spectral as spectral
+from pyFM.refine.zoomout import zoomout_refine
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+PLY1 = "/work/shared/data/faust/tr_reg_000.ply"
+PLY2 = "/work/shared/data/faust/tr_reg_001.ply"
+K_BASIS, K0, K_FINAL = 100, 50, 100
+NOISE = 0.05
+REPS = int(os.environ.get("REPS", "3"))
+
+
+def median_time(reps, f):
+    times, out = [], None
+    for _ in range(reps):
+        t = time.perf_counter()
+        out = f()
+        times.append(time.perf_counter() - t)
+    return float(np.median(times)), out
+
+
+def main():
+    for p in (PLY1, PLY2):
+        if not os.path.exists(p):
+            print(f"missing data file {p}; nothing to benchmark")
+            return 1
+    subprocess.run(["cargo", "build", "--release", "-q", "-p", "tofu-fmaps", "--example", "bench_fmaps"],
+                   cwd=ROOT, check=True)
+    exe = os.path.join(ROOT, "target", "release", "examples", "bench_fmaps")
+    with tempfile.TemporaryDirectory() as d:
+        info = json.loads(subprocess.run([exe, "basis", PLY1, PLY2, d, str(K_BASIS)], check=True,
+                                         capture_output=True, text=True).stdout)
+        m1, m2 = np.load(f"{d}/mass1.npy"), np.load(f"{d}/mass2.npy")
+        phi1 = np.load(f"{d}/phi1.npy").reshape(len(m1), K_BASIS)
+        phi2 = np.load(f"{d}/phi2.npy").reshape(len(m2), K_BASIS)
+        A2 = sp.diags(m2)
+        c_true = phi2[:, :K0].T @ (m2[:, None] * phi1[:, :K0])
+        rng = np.random.default_rng(0)
+        c0 = c_true + NOISE * rng.standard_normal(c_true.shape)
+        np.save(f"{d}/fmap0.npy", np.ascontiguousarray(c0).ravel())
+
+        t_py_p2p, p2p_py = median_time(REPS, lambda: spectral.FM_to_p2p(c0, phi1, phi2))
+        t_py_zo, (c_py, p2p_zo_py) = median_time(
+            REPS, lambda: zoomout_refine(c0, phi1, phi2, nit=K_FINAL - K0, step=1, A2=A2, return_p2p=True))
+
+        ours = json.loads(subprocess.run([exe, "run", d, str(K0), str(K_FINAL), str(REPS)], check=True,
+                                         capture_output=True, text=True).stdout)
+        p2p_ours = np.load(f"{d}/p2p_ours.npy")
+        p2p_zo_ours = np.load(f"{d}/p2p_zo_ours.npy")
+
+    n = len(m2)
+    truth = np.arange(n)
+    print(f"FAUST tr_reg_000 -> tr_reg_001, n1 = n2 = {n}, our basis of {K_BASIS} eigenpairs "
+          f"({info['seconds']:.2f} s for both), initial fmap = truth + N(0, {NOISE}^2), {REPS} reps, "
+          f"{ours['threads']} threads for ours")
+    print()
+    print(f"{'operation':<28}{'pyFM (s)':>12}{'tofu (s)':>12}{'pyFM / tofu':>14}")
+    print(f"{'p2p from 50x50 fmap':<28}{t_py_p2p:>12.4f}{ours['p2p_s']:>12.4f}{t_py_p2p / ours['p2p_s']:>14.1f}")
+    print(f"{'ZoomOut 50 -> 100':<28}{t_py_zo:>12.3f}{ours['zoomout_s']:>12.3f}{t_py_zo / ours['zoomout_s']:>14.1f}")
+    print()
+    print(f"dense blocked search alone (nearest_rows, 6890 x 6890 x 50): {ours['nearest_s']:.4f} s = "
+          f"{ours['nearest_gflops']:.1f} GFLOP/s of its products")
+    print(f"p2p agreement ours vs pyFM: conversion {np.mean(p2p_ours == p2p_py):.4f}, "
+          f"after ZoomOut {np.mean(p2p_zo_ours == p2p_zo_py):.4f}")
+    print(f"vertices mapped to the ground truth: initial {np.mean(p2p_ours == truth):.3f}, "
+          f"after ZoomOut ours {np.mean(p2p_zo_ours == truth):.3f}, pyFM {np.mean(p2p_zo_py == truth):.3f}")
+    print(f"loadavg at the end: {os.getloadavg()}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
