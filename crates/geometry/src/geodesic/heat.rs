@@ -33,12 +33,19 @@
 //!   so every returned distance is `>= 0`, exactly 0 at the source.
 //! * The heat method is not exactly symmetric: `d(a, b)` and `d(b, a)` differ by the discretisation
 //!   error (about 1% of the distance on FAUST-like meshes).
-//! * Accuracy (measured in this crate's tests and `examples/bench_geodesic.rs`): mean relative error
-//!   about 0.5-1% against great circles on a unit icosphere with `t = h^2`; a smaller `t` sharpens
-//!   the distance near the source but amplifies the mesh's anisotropy away from it, a larger `t`
-//!   smooths the field (the distance is then too short and too round near the cut locus).
+//! * Accuracy (measured; `tests/geodesic_heat.rs`, `bench/geodesic.py`): against great circles on
+//!   the unit `icosphere(5)` (10242 vertices), over vertices at angle `[0.1, pi - 0.1]` from the
+//!   source, the mean relative error is 0.68-0.85% with `t = h^2` (max 6.3%, at the inner margin),
+//!   0.55% with `t = 2 h^2` and 0.89% with `t = h^2 / 2`; 1.08% on `icosphere(4)`. On a flat
+//!   41 x 41 grid it is 1.8% (boundaries). A smaller `t` sharpens the field near the source but
+//!   follows the mesh's anisotropy more; a larger `t` smooths it (too short and too round near the
+//!   cut locus); the Voronoi mixed mass changes these figures by less than 0.01%.
+//!   On FAUST `tr_reg_000` the distances equal a scipy implementation of the same formulas with an
+//!   exactly pinned Poisson solve to `7e-13` of the diameter, and differ from potpourri3d's
+//!   (geometry-central, `use_robust=False`) by 0.14% mean, 0.4% max, which is geometry-central's
+//!   `W + 1e-6 I` regularisation of the Poisson matrix (reproduced by scipy to `1e-13`).
 //! * Determinism: the blocked multi-source solves group sources in fixed blocks of
-//!   [`SOURCE_BLOCK`] in input order, so results do not depend on the number of threads. A source
+//!   8 in input order, so results do not depend on the number of threads. A source
 //!   solved alone may differ from the same source solved in a block in the last bits.
 
 use crate::laplacian::{cotangent_stiffness, lumped_mass, MassKind};
@@ -91,7 +98,7 @@ struct Numeric {
 
 /// Geodesic distances on one mesh by the heat method, with both factorisations cached.
 ///
-/// See the [module documentation](self) for the formulas. Build once with [`HeatGeodesics::new`]
+/// See the [module documentation](crate::geodesic::heat) for the formulas. Build once with [`HeatGeodesics::new`]
 /// (cost: two sparse Cholesky factorisations, `O(m log m)` assembly), then query any number of
 /// sources; the struct is `Send + Sync` and the queries take `&self`.
 ///
@@ -412,15 +419,22 @@ pub fn geodesic_distances(mesh: &TriMesh, source: usize) -> Result<Vec<f64>, Geo
 }
 
 /// `-g / |g|`, or `None` if `g` is zero or not finite. The norm is computed after scaling by the
-/// largest component, so tiny gradients far from the source (heat `~1e-200`) do not underflow.
+/// largest component, so tiny gradients far from the source (heat `~1e-200`, even subnormal) do
+/// not underflow.
 fn unit_negated(g: [f64; 3]) -> Option<[f64; 3]> {
     let s = g[0].abs().max(g[1].abs()).max(g[2].abs());
-    if !(s > 0.0 && s.is_finite()) {
+    if !(s > 0.0 && g.iter().all(|c| c.is_finite())) {
         return None;
     }
-    let q = [g[0] / s, g[1] / s, g[2] / s];
-    let l = norm(q);
-    Some([-q[0] / l, -q[1] / l, -q[2] / l])
+    // 1 / s overflows for a subnormal s: divide there.
+    let q = if s >= f64::MIN_POSITIVE {
+        let inv = 1.0 / s;
+        [g[0] * inv, g[1] * inv, g[2] * inv]
+    } else {
+        [g[0] / s, g[1] / s, g[2] / s]
+    };
+    let r = -1.0 / norm(q);
+    Some([q[0] * r, q[1] * r, q[2] * r])
 }
 
 /// The faces the Laplacian keeps (same test as [`crate::laplacian`]) with `N x e_i` per corner.
@@ -581,6 +595,17 @@ mod tests {
         assert_eq!(f.g[0], [-1., -1., 0.]);
         assert_eq!(f.g[1], [1., 0., 0.]);
         assert_eq!(f.g[2], [0., 1., 0.]);
+    }
+
+    #[test]
+    fn unit_negated_handles_tiny_zero_and_non_finite_gradients() {
+        let x = unit_negated([3e-310, -4e-310, 0.0]).unwrap();
+        assert!((x[0] + 0.6).abs() < 1e-12 && (x[1] - 0.8).abs() < 1e-12 && x[2] == 0.0);
+        let y = unit_negated([3e-200, -4e-200, 0.0]).unwrap();
+        assert!((y[0] + 0.6).abs() < 1e-15 && (y[1] - 0.8).abs() < 1e-15);
+        assert!(unit_negated([0.0; 3]).is_none());
+        assert!(unit_negated([f64::NAN, 1.0, 0.0]).is_none());
+        assert!(unit_negated([f64::INFINITY, 1.0, 0.0]).is_none());
     }
 
     #[test]

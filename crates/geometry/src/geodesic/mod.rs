@@ -3,9 +3,9 @@
 //!
 //! | item | computes | cost |
 //! |---|---|---|
-//! | [`HeatGeodesics::new`] | two sparse Cholesky factorisations, once per mesh | `~ 10-20 ms` at 7k vertices |
-//! | [`HeatGeodesics::distance_from`] | `n` distances from one vertex | two pairs of triangular solves + `O(m)` |
-//! | [`HeatGeodesics::distances_from`] | one field per source, in parallel | as above per source, blocked |
+//! | [`HeatGeodesics::new`] | two sparse Cholesky factorisations, once per mesh | 20 ms at 6890 vertices |
+//! | [`HeatGeodesics::distance_from`] | `n` distances from one vertex | two pairs of triangular solves + `O(m)`: 0.6 ms |
+//! | [`HeatGeodesics::distances_from`] | one field per source, in parallel | blocks of 8 sources: 0.4 ms per source per core |
 //! | [`HeatGeodesics::distances_between`] | `d(a_k, b_k)` for many pairs, each needed source once | as above per distinct source |
 //! | [`geodesic_distances`] | one-shot `distance_from` | factorisation + one source |
 //! | [`farthest_point_sampling`] | `k` well-spread vertices | `k` sources |
@@ -16,10 +16,12 @@
 //! maintained Rust crate implements it on top of faer's sparse Cholesky (the factorisation itself
 //! is faer's).
 //!
-//! Units: distances are in the units of the vertex coordinates.
+//! The formulas, the handling of the singular Poisson matrix and the measured accuracy are in
+//! [`heat`]. Units: distances are in the units of the vertex coordinates. Timings: FAUST `tr_reg_000`
+//! (6890 vertices), this project's 2-core machine, `bench/geodesic.py`.
 
-mod heat;
-mod sampling;
+pub mod heat;
+pub mod sampling;
 
 pub use heat::{geodesic_distances, HeatGeodesics, HeatOptions};
 pub use sampling::{farthest_point_sampling, voronoi_regions};
