@@ -24,8 +24,11 @@
 //!    columns) with `c'_ij - u_i - v_j >= 0` on the candidate edges and `= 0` on the matching. The dual
 //!    is checked on *every* pair of `E+` with a 2-d tree over `B` whose nodes carry the maxima of
 //!    `v_j + e_j` and of `e_j`: a subtree is skipped when the `L_q` distance from `a_i` to its box
-//!    already rules out both `c_ij < u_i + v_j + e_j` and `c_ij < d_i + e_j`. Violated pairs are added
-//!    to the candidate set and the problem is solved again, until none is left.
+//!    already rules out both `c_ij < u_i + v_j + e_j` and `c_ij < d_i + e_j`. The (at most 4) most
+//!    violated pairs of each row are added to the candidate set and the problem is solved again from
+//!    scratch, until no pair is violated (this terminates: the candidate set grows every round and is
+//!    finite). A warm start would have to reset the potential of every column it frees to 0, which in
+//!    practice cascades to nearly every row, so it is not attempted.
 //!
 //! # What "exact" means
 //! When the certificate passes, every pair of the full problem has reduced cost `>= -τ` with
