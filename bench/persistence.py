@@ -8,7 +8,8 @@ Inputs (built here, written as .npy for the Rust example):
       f = a sum of sinusoids plus 1e-4 noise.
 Values are distinct (continuous noise), so the diagram is unique as a multiset of values.
 
-Timings (median of REPS runs for ours, best of GUDHI_REPS runs for gudhi; wall clock, one thread):
+Timings (median, and minimum, of REPS runs for ours; best of GUDHI_REPS runs for gudhi; wall clock,
+one thread; the minimum is the figure least disturbed by other load on the machine):
   ours/persistence  PersistenceWorkspace::compute on a reused workspace: validation, radix sort, union-find,
                     output diagram sorted by persistence. Graph construction NOT included (reported apart
                     as ours/graph: Graph::from_edges from the in-memory edge list). File reading excluded.
@@ -167,21 +168,24 @@ def main():
         rows.append((name, ours, len(ours_pairs), t_tri, t_edge))
 
     print()
-    print("0-dim super-level persistence, diagrams checked equal to gudhi's (finite nonzero pairs, essential count)")
+    print("0-dim super-level persistence; diagrams checked equal to gudhi's (finite nonzero pairs, essential count)")
+    print(f"ours: median (min) of {REPS} runs; gudhi: best of {GUDHI_REPS}; ratios gudhi/ours use our median")
     hdr = (
-        f"{'input':<18}{'N':>9}{'E':>9}{'points':>8}{'graph ms':>10}{'ours ms':>10}{'sort ms':>10}"
-        f"{'ours/sort':>10}{'gudhi tri ms':>14}{'gudhi edge ms':>15}{'tri/ours':>10}{'edge/ours':>11}"
+        f"{'input':<18}{'N':>9}{'E':>9}{'points':>7}{'graph ms':>10}{'ours ms':>18}{'sort ms':>18}"
+        f"{'ours/sort':>12}{'gudhi tri ms':>13}{'gudhi edge ms':>14}{'tri/ours':>9}{'edge/ours':>10}"
     )
     print(hdr)
     print("-" * len(hdr))
     for name, o, npairs, t_tri, t_edge in rows:
         p, s = o["persistence_s"], o["sort_floor_s"]
+        pm, sm = o["persistence_min_s"], o["sort_floor_min_s"]
         print(
-            f"{name:<18}{o['n_vertices']:>9}{o['n_edges']:>9}{o['n_points']:>8}"
-            f"{o['graph_build_s'] * 1e3:>10.3f}{p * 1e3:>10.3f}{s * 1e3:>10.3f}{p / s:>10.2f}"
-            f"{t_tri * 1e3:>14.1f}{t_edge * 1e3:>15.1f}{t_tri / p:>10.0f}{t_edge / p:>11.0f}"
+            f"{name:<18}{o['n_vertices']:>9}{o['n_edges']:>9}{o['n_points']:>7}"
+            f"{o['graph_build_s'] * 1e3:>10.3f}"
+            f"{f'{p * 1e3:.3f} ({pm * 1e3:.3f})':>18}{f'{s * 1e3:.3f} ({sm * 1e3:.3f})':>18}"
+            f"{f'{p / s:.2f} ({pm / sm:.2f})':>12}"
+            f"{t_tri * 1e3:>13.1f}{t_edge * 1e3:>14.1f}{t_tri / p:>9.0f}{t_edge / p:>10.0f}"
         )
-
 
 if __name__ == "__main__":
     main()
