@@ -4,9 +4,9 @@
 //! C order, rows `[birth, death]`) and prints one JSON object with, for each distance, the median
 //! wall-clock time in seconds over the repetitions (input already in memory) and its value:
 //!
-//! * `bottleneck`: [`bottleneck`] (L-infinity, exact);
-//! * `w2`: [`wasserstein`] with order 2, internal_p 2 (`value` = distance, `cost` = its square);
-//! * `w1`: [`wasserstein`] with order 1, internal_p = infinity.
+//! * `bottleneck`: [`bottleneck()`] (L-infinity, exact);
+//! * `w2`: [`wasserstein()`] with order 2, internal_p 2 (`value` = distance, `cost` = its square);
+//! * `w1`: [`wasserstein()`] with order 1, internal_p = infinity.
 
 use std::error::Error;
 use std::fs::File;

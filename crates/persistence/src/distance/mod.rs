@@ -6,9 +6,9 @@
 //! *diagonal-augmented* diagrams `A ∪ proj(B)` and `B ∪ proj(A)`, in which every point may be matched
 //! to the diagonal Δ (the paper's Eq. 2-3):
 //!
-//! * [`bottleneck`] — `d_B(A, B) = min_μ max_x ||x - μ(x)||_∞`, point-to-diagonal distance
+//! * [`bottleneck()`] — `d_B(A, B) = min_μ max_x ||x - μ(x)||_∞`, point-to-diagonal distance
 //!   `|b - d| / 2`; equal to gudhi's `bottleneck_distance(A, B, 0)` (its exact mode).
-//! * [`wasserstein`] — `W_{p,q}(A, B) = (min_μ Σ_x ||x - μ(x)||_q^p)^{1/p}` with ground metric `L_q`
+//! * [`wasserstein()`] — `W_{p,q}(A, B) = (min_μ Σ_x ||x - μ(x)||_q^p)^{1/p}` with ground metric `L_q`
 //!   (`q = internal_p ∈ [1, ∞]`), point-to-diagonal distance `|b - d| / 2 · 2^{1/q}` (the `L_q`
 //!   distance to the orthogonal projection `((b+d)/2, (b+d)/2)`, see [`diagonal_projection`]); equal
 //!   to gudhi's `wasserstein_distance(A, B, order=p, internal_p=q)`.
@@ -36,7 +36,7 @@
 //! Morozov, Nigmetov, *Geometry helps to compare persistence diagrams* (ALENEX 2016, JEA 2017; its Hera
 //! library is what gudhi uses), with a static 2-d tree (`kdtree.rs`) for the range and
 //! nearest-neighbour queries. See [`bottleneck`](mod@bottleneck) and [`wasserstein`](mod@wasserstein)
-//! for the algorithms and their guarantees; [`reference`] holds brute-force versions for tests.
+//! for the algorithms and their guarantees; [`reference`](mod@reference) holds brute-force versions for tests.
 
 pub mod bottleneck;
 mod kdtree;
@@ -94,7 +94,7 @@ impl Matching {
     }
 }
 
-/// Result of [`bottleneck`].
+/// Result of [`bottleneck()`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct BottleneckResult {
     /// `d_B(a, b)`.
@@ -106,7 +106,7 @@ pub struct BottleneckResult {
     pub critical: Option<MatchPair>,
 }
 
-/// Result of [`wasserstein`].
+/// Result of [`wasserstein()`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct WassersteinResult {
     /// `W_{p,q}(a, b) = cost^{1/p}`.

@@ -68,7 +68,7 @@ const ADD_PER_ROW: usize = 4;
 ///
 /// # Errors
 /// [`PersistenceError::InvalidArgument`] if `order < 1`, `order` is not finite (use
-/// [`bottleneck`](super::bottleneck) for `p = ∞`), or `internal_p < 1` (or NaN);
+/// [`bottleneck`](super::bottleneck()) for `p = ∞`), or `internal_p < 1` (or NaN);
 /// [`PersistenceError::InvalidPoint`] for a NaN coordinate or an infinite birth.
 pub fn wasserstein(
     a: &[[f64; 2]],

@@ -43,7 +43,7 @@ fn finite_coordinates(diagram: &Diagram) -> Result<Vec<[f64; 2]>, PersistenceErr
 ///
 /// `diagram` is `P_f` (finite points; `Essential::Paired`), `target` a fixed diagram (m x 2, may hold
 /// infinite points, which make the distance `+∞`). With `(p, q)` the critical pair of
-/// [`bottleneck`]:
+/// [`bottleneck()`]:
 /// * `p = (b, d)` of `P_f` matched to a target point `q`: `d_B = max(|b - q_0|, |d - q_1|)`; the
 ///   gradient is `sign(b - q_0)` at `birth_vertex` if the birth term is the larger, `sign(d - q_1)` at
 ///   `death_vertex` if the death term is; on a tie (a non-differentiable point) this returns the
@@ -53,7 +53,7 @@ fn finite_coordinates(diagram: &Diagram) -> Result<Vec<[f64; 2]>, PersistenceErr
 /// * a target point matched to the diagonal, or two empty diagrams: the distance does not depend on
 ///   `f` there; gradient zero.
 ///
-/// Cost: one [`bottleneck`] call.
+/// Cost: one [`bottleneck()`] call.
 ///
 /// # Errors
 /// [`PersistenceError::InvalidArgument`] if `diagram` has an infinite point;
@@ -95,12 +95,12 @@ pub fn bottleneck_to(
 
 /// `W_2(P_f, target)^2` (order 2, Euclidean ground metric, squared) and its gradient (paper Eq. 8).
 ///
-/// Value: the `cost` of [`wasserstein`]`(P_f, target, 2.0, 2.0)`,
+/// Value: the `cost` of [`wasserstein()`]`(P_f, target, 2.0, 2.0)`,
 /// `Σ_i (b_i - μ(b_i))^2 + (d_i - μ(d_i))^2` plus the squared distances of unmatched target points to
 /// the diagonal, where `μ(p) = ((b+d)/2, (b+d)/2)` for a point of `P_f` matched to the diagonal.
 /// Gradient: `2 (b_i - μ(b_i))` at `birth_vertex(i)` and `2 (d_i - μ(d_i))` at `death_vertex(i)` for
 /// every point of `P_f` (for a diagonal match these are `b - d` and `d - b`). Cost: one
-/// [`wasserstein`] call.
+/// [`wasserstein()`] call.
 ///
 /// # Errors
 /// [`PersistenceError::InvalidArgument`] if `diagram` has an infinite point;
