@@ -7,9 +7,20 @@ them as .npy, solves, and prints JSON; this script loads that very W and A, time
 eigsh(W, k, M=A, sigma=shift, which='LM') with the same shift, and prints one table.
 
 usage: /work/venv/bin/python bench/eigen.py [--mesh PATH] [--k 100,200,300] [--subdivide N]
-       [--shift -0.01] [--no-scipy]
+       [--shift -0.01] [--no-scipy] [--blas-threads 1]
 """
 import argparse, json, os, subprocess, sys, tempfile, time
+
+# BLAS threads for scipy/ARPACK (must be set before numpy loads): on a small shared machine a
+# multi-threaded BLAS inside ARPACK's tiny dense steps is much slower; pass --blas-threads 0 to keep
+# the library default.
+if "--blas-threads" in sys.argv:
+    _bt = sys.argv[sys.argv.index("--blas-threads") + 1]
+else:
+    _bt = "1"
+if _bt != "0":
+    for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ[_v] = _bt
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
@@ -24,6 +35,7 @@ def main():
     ap.add_argument("--subdivide", type=int, default=0)
     ap.add_argument("--shift", type=float, default=-0.01)
     ap.add_argument("--no-scipy", action="store_true")
+    ap.add_argument("--blas-threads", default="1", help="BLAS threads for scipy (0: library default)")
     a = ap.parse_args()
     if not os.path.exists(a.mesh):
         sys.exit(f"data absent: {a.mesh}")

@@ -310,7 +310,7 @@ fn refine(
 
 /// The `k` smallest eigenpairs of `W phi = lambda A phi` by block thick-restart Lanczos on the
 /// shift-invert operator, whatever `n` (the parent module describes the method and guarantees).
-/// Memory `O(n m)` with `m = 2k + 2 BLOCK` (capped by `MEMORY_BUDGET`); time: one sparse
+/// Memory `O(n m)` with `m = max(2k + 2 BLOCK, k + 4 BLOCK)` (capped by `MEMORY_BUDGET`); time: one sparse
 /// factorisation, about `m + restarts (m - k) / 2` solves and `O(n m^2)` per restart cycle.
 ///
 /// # Errors

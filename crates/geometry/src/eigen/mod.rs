@@ -17,8 +17,8 @@
 //!   a torus's and a square grid's 2-fold); a block of 8 finds multiplicities up to 8, and solving 8
 //!   right-hand sides at once is cheaper per vector than one;
 //! * full reorthogonalisation (classical Gram-Schmidt applied twice) as blocked matrix products;
-//! * Krylov dimension `m = 2k + 2 BLOCK` (fewer if `n m` would exceed [`MEMORY_BUDGET`] numbers,
-//!   never below `k + 3 BLOCK`), so memory is `O(n m)`; when the space is full it is restarted
+//! * Krylov dimension `m = max(2k + 2 BLOCK, k + 4 BLOCK)` (fewer if `n m` would exceed
+//!   [`MEMORY_BUDGET`] numbers, never below `k + 3 BLOCK`), so memory is `O(n m)`; when the space is full it is restarted
 //!   thickly (Wu and Simon 2000 / Stewart's Krylov-Schur, which coincide for symmetric matrices)
 //!   with the `k + (m - k) / 2` best Ritz vectors and the residual block;
 //! * convergence: the Ritz residual of the original problem is known exactly from the Lanczos
@@ -207,8 +207,8 @@ impl Eigenbasis {
 
 /// The first `k` Laplace-Beltrami eigenpairs of `mesh`: builds [`cotangent_stiffness`] and
 /// [`lumped_mass`] (`options.mass`) and calls [`smallest_generalized_eigenpairs`]. Cost: the
-/// factorisation plus a few hundred sparse solves (block Lanczos), about 0.1-0.3 s for `k = 100` on a
-/// 7k-vertex mesh.
+/// factorisation plus several hundred sparse solves (block Lanczos); measured 0.6-0.9 s for
+/// `k = 100` on a 6890-vertex FAUST mesh on a busy 2-core machine (`bench/eigen.py`).
 ///
 /// # Errors
 /// [`GeometryError::InvalidMesh`] if a vertex has zero mass (it is in no non-degenerate face: the
