@@ -13,7 +13,7 @@
 //! [`p2p_21_from_fmap_12_adjoint`] compares `Phi1[x, :]` with `(Phi2 C)[y, :]` instead (exact when
 //! `C` is orthonormal, and the better-posed one when `k2 > k1`).
 
-use crate::nearest::{nearest_rows, nearest_rows_pruned};
+use crate::nearest::{nearest_rows, nearest_rows_clustered, nearest_rows_pruned, PointClusters};
 use crate::FmapError;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
@@ -129,12 +129,14 @@ fn check_fmap(
 }
 
 /// Low-level [`p2p_21_from_fmap_12`] on raw truncated matrices `phi1` (`n1 x k1`), `phi2`
-/// (`n2 x k2`), with `emb` (`n1 x k2`) as scratch.
+/// (`n2 x k2`), with `emb` (`n1 x k2`) as scratch; `clusters` (a grouping of the vertices of shape
+/// 1, see [`spectral_clusters`]) is reused for the pruned search when given.
 pub(crate) fn p2p_from_fmap_into(
     fmap_12: MatRef<'_, f64>,
     phi1: MatRef<'_, f64>,
     phi2: MatRef<'_, f64>,
     emb: &mut Mat<f64>,
+    clusters: Option<&PointClusters>,
 ) -> Result<Vec<usize>, FmapError> {
     emb.resize_with(phi1.nrows(), fmap_12.nrows(), |_, _| 0.0);
     matmul(
@@ -145,7 +147,21 @@ pub(crate) fn p2p_from_fmap_into(
         1.0,
         Par::Seq,
     );
-    nearest_spectral(emb.as_ref(), phi2)
+    match clusters {
+        Some(c) => nearest_rows_clustered(emb.as_ref(), phi2, c),
+        None => nearest_spectral(emb.as_ref(), phi2),
+    }
+}
+
+/// A grouping of the vertices of a shape by their spectral embedding `phi` (`n x k`), to reuse
+/// across the conversions of an iterative refinement; `None` below [`PRUNE_MIN_POINTS`] vertices
+/// (the dense search is used there).
+pub(crate) fn spectral_clusters(phi: MatRef<'_, f64>) -> Result<Option<PointClusters>, FmapError> {
+    if phi.nrows() >= PRUNE_MIN_POINTS {
+        Ok(Some(PointClusters::from_points(phi)?))
+    } else {
+        Ok(None)
+    }
 }
 
 /// Point sets of at least this many rows are searched with [`nearest_rows_pruned`] (spectral
@@ -185,6 +201,7 @@ pub fn p2p_21_from_fmap_12(
         basis1.vectors.as_ref().subcols(0, k1),
         basis2.vectors.as_ref().subcols(0, k2),
         &mut emb,
+        None,
     )
 }
 

@@ -371,38 +371,134 @@ pub fn nearest_rows_pruned(
     queries: MatRef<'_, f64>,
 ) -> Result<Vec<usize>, FmapError> {
     check_inputs(points, queries)?;
-    let (n, m, k) = (points.nrows(), queries.nrows(), points.ncols());
+    let (m, k) = (queries.nrows(), points.ncols());
     if m == 0 {
         return Ok(Vec::new());
     }
     if k == 0 {
         return Ok(vec![0; m]);
     }
-    let n_c = (n / CLUSTER_SIZE).max(1);
-    let centre_idx: Vec<usize> = (0..n_c).map(|c| c * n / n_c).collect();
-    let centres = Mat::from_fn(n_c, k, |c, j| points[(centre_idx[c], j)]);
-    let assign = nearest_rows(centres.as_ref(), points)?;
-    // Counting sort of the points by cluster (ascending index inside a cluster).
-    let mut start = vec![0usize; n_c + 1];
-    for &a in &assign {
-        start[a + 1] += 1;
+    let clusters = PointClusters::from_points(points)?;
+    nearest_rows_clustered(points, queries, &clusters)
+}
+
+/// A grouping of the `n` rows of a point set into clusters, for [`nearest_rows_clustered`]. Any
+/// grouping gives exact answers; groups of nearby points give fast ones.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct PointClusters {
+    /// Cluster `c` holds the points `order[start[c]..start[c + 1]]` (ascending inside a cluster).
+    start: Vec<usize>,
+    order: Vec<usize>,
+}
+
+impl PointClusters {
+    /// Groups the rows of `points` (`n x k`) around `max(1, n / CLUSTER_SIZE)` centres (the points
+    /// at evenly spaced indices), each point joining its nearest centre ([`nearest_rows`]). Cost
+    /// `2 n^2 k / CLUSTER_SIZE` flops.
+    ///
+    /// # Errors
+    /// [`FmapError::InvalidArgument`] if `points` is empty or has a non-finite value.
+    pub fn from_points(points: MatRef<'_, f64>) -> Result<PointClusters, FmapError> {
+        let (n, k) = (points.nrows(), points.ncols());
+        if n == 0 {
+            return Err(FmapError::InvalidArgument(
+                "clusters of an empty point set".into(),
+            ));
+        }
+        let n_c = (n / CLUSTER_SIZE).max(1);
+        let centre_idx: Vec<usize> = (0..n_c).map(|c| c * n / n_c).collect();
+        let centres = Mat::from_fn(n_c, k, |c, j| points[(centre_idx[c], j)]);
+        let assign = nearest_rows(centres.as_ref(), points)?;
+        PointClusters::from_assignment(&assign, n_c)
     }
-    for c in 0..n_c {
-        start[c + 1] += start[c];
+
+    /// The grouping where point `x` belongs to cluster `assign[x]` (any grouping is valid). Cost
+    /// `O(n + n_c)`.
+    ///
+    /// # Errors
+    /// [`FmapError::InvalidArgument`] if `n_c` is 0 or an entry of `assign` is not below `n_c`.
+    pub fn from_assignment(assign: &[usize], n_c: usize) -> Result<PointClusters, FmapError> {
+        if n_c == 0 {
+            return Err(FmapError::InvalidArgument(
+                "a grouping needs at least one cluster".into(),
+            ));
+        }
+        if let Some((x, &a)) = assign.iter().enumerate().find(|(_, &a)| a >= n_c) {
+            return Err(FmapError::InvalidArgument(format!(
+                "point {x} is assigned to cluster {a} of {n_c}"
+            )));
+        }
+        // Counting sort of the points by cluster (ascending index inside a cluster).
+        let mut start = vec![0usize; n_c + 1];
+        for &a in assign {
+            start[a + 1] += 1;
+        }
+        for c in 0..n_c {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut order = vec![0usize; assign.len()];
+        for (x, &a) in assign.iter().enumerate() {
+            order[fill[a]] = x;
+            fill[a] += 1;
+        }
+        Ok(PointClusters { start, order })
     }
-    let mut fill = start.clone();
-    let mut order = vec![0usize; n];
-    for (x, &a) in assign.iter().enumerate() {
-        order[fill[a]] = x;
-        fill[a] += 1;
+
+    /// Number of points grouped.
+    pub fn n_points(&self) -> usize {
+        self.order.len()
     }
+}
+
+/// [`nearest_rows_pruned`] with a given grouping of the points (e.g. computed once from one
+/// embedding and reused while the embedding changes smoothly, as in ZoomOut): centres are the
+/// member means of the current `points`, radii their largest member distance; same guarantee.
+///
+/// # Errors
+/// As [`nearest_rows`]; [`FmapError::Dimension`] if `clusters` groups a different number of points.
+pub fn nearest_rows_clustered(
+    points: MatRef<'_, f64>,
+    queries: MatRef<'_, f64>,
+    clusters: &PointClusters,
+) -> Result<Vec<usize>, FmapError> {
+    check_inputs(points, queries)?;
+    let (n, m, k) = (points.nrows(), queries.nrows(), points.ncols());
+    if clusters.n_points() != n {
+        return Err(FmapError::Dimension(format!(
+            "clusters group {} points but there are {n}",
+            clusters.n_points()
+        )));
+    }
+    if m == 0 {
+        return Ok(Vec::new());
+    }
+    if k == 0 {
+        return Ok(vec![0; m]);
+    }
+    let (start, order) = (&clusters.start, &clusters.order);
+    let n_c = start.len() - 1;
     let mut members = vec![0.0; n * k];
     for (t, &x) in order.iter().enumerate() {
         for j in 0..k {
             members[t * k + j] = points[(x, j)];
         }
     }
-    let c_rm = row_major(centres.as_ref());
+    // Centres: member means (empty clusters get the origin and radius 0, and are never visited
+    // for lack of members).
+    let mut c_rm = vec![0.0; n_c * k];
+    for c in 0..n_c {
+        let cnt = (start[c + 1] - start[c]).max(1) as f64;
+        for t in start[c]..start[c + 1] {
+            for j in 0..k {
+                c_rm[c * k + j] += members[t * k + j];
+            }
+        }
+        for j in 0..k {
+            c_rm[c * k + j] /= cnt;
+        }
+    }
+    let centres = Mat::from_fn(n_c, k, |c, j| c_rm[c * k + j]);
     let radius: Vec<f64> = (0..n_c)
         .map(|c| {
             (start[c]..start[c + 1])

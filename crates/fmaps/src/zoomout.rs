@@ -12,7 +12,7 @@
 //! nearest neighbours, [`crate::nearest`], the dominant term) + `2 n2 k1_{t+1} k2_{t+1}`
 //! (conversion) flops. Buffers (embedding, gather, maps) are allocated once and reused.
 
-use crate::convert::{fmap_from_p2p_into, p2p_from_fmap_into};
+use crate::convert::{fmap_from_p2p_into, p2p_from_fmap_into, spectral_clusters};
 use crate::FmapError;
 use faer::{Mat, MatRef};
 use tofu_geometry::eigen::Eigenbasis;
@@ -100,8 +100,17 @@ pub fn zoomout_refine(
     let mut c = fmap_12.to_owned();
     let mut next = Mat::zeros(0, 0);
     let (mut a1, mut a2) = (k1, k2);
+    // One grouping of shape 1's vertices, by their final-size spectral embedding, serves every
+    // search (the embeddings Phi1 C^T are near-isometric images of it).
+    let clusters = spectral_clusters(v1.subcols(0, k1 + options.n_iter * options.step1))?;
     for _ in 0..options.n_iter {
-        let p2p = p2p_from_fmap_into(c.as_ref(), v1.subcols(0, a1), v2.subcols(0, a2), &mut emb)?;
+        let p2p = p2p_from_fmap_into(
+            c.as_ref(),
+            v1.subcols(0, a1),
+            v2.subcols(0, a2),
+            &mut emb,
+            clusters.as_ref(),
+        )?;
         a1 += options.step1;
         a2 += options.step2;
         fmap_from_p2p_into(
@@ -114,6 +123,12 @@ pub fn zoomout_refine(
         );
         std::mem::swap(&mut c, &mut next);
     }
-    let p2p_21 = p2p_from_fmap_into(c.as_ref(), v1.subcols(0, a1), v2.subcols(0, a2), &mut emb)?;
+    let p2p_21 = p2p_from_fmap_into(
+        c.as_ref(),
+        v1.subcols(0, a1),
+        v2.subcols(0, a2),
+        &mut emb,
+        clusters.as_ref(),
+    )?;
     Ok(ZoomOutResult { fmap_12: c, p2p_21 })
 }

@@ -3,7 +3,8 @@
 use faer::Mat;
 use proptest::prelude::*;
 use tofu_fmaps::nearest::{
-    nearest_rows, nearest_rows_brute, nearest_rows_pruned, POINT_TILE, QUERY_TILE,
+    nearest_rows, nearest_rows_brute, nearest_rows_clustered, nearest_rows_pruned, PointClusters,
+    POINT_TILE, QUERY_TILE,
 };
 use tofu_fmaps::FmapError;
 
@@ -25,6 +26,22 @@ proptest! {
         let brute = nearest_rows_brute(p.as_ref(), q.as_ref()).unwrap();
         prop_assert_eq!(&nearest_rows(p.as_ref(), q.as_ref()).unwrap(), &brute);
         prop_assert_eq!(&nearest_rows_pruned(p.as_ref(), q.as_ref()).unwrap(), &brute);
+    }
+
+    /// Any grouping of the points (here random, with empty clusters) gives the brute-force answer.
+    #[test]
+    fn any_grouping_is_exact(
+        k in 1usize..12,
+        pts in prop::collection::vec(prop::collection::vec(-3.0f64..3.0, 12), 1..100),
+        qs in prop::collection::vec(prop::collection::vec(-3.0f64..3.0, 12), 1..40),
+        n_c in 1usize..12,
+        seed in 0usize..1000,
+    ) {
+        let (p, q) = (mat(&pts, k), mat(&qs, k));
+        let assign: Vec<usize> = (0..pts.len()).map(|x| (x * 7 + seed) % (n_c * 2) % n_c).collect();
+        let clusters = PointClusters::from_assignment(&assign, n_c).unwrap();
+        prop_assert_eq!(nearest_rows_clustered(p.as_ref(), q.as_ref(), &clusters).unwrap(),
+                        nearest_rows_brute(p.as_ref(), q.as_ref()).unwrap());
     }
 
     /// Small integer coordinates plus a huge common offset: exact ties and heavy cancellation in
