@@ -88,7 +88,8 @@ pub fn persistence(
 /// Reusable buffers for [`persistence`], so repeated calls on the same graph (L-BFGS evaluates the
 /// diagram hundreds of times) do not allocate scratch memory.
 ///
-/// Holds about `40 N` bytes for the largest graph seen. The result of [`compute`](Self::compute) does not
+/// Holds about `48 N` bytes for the largest graph seen (plus up to `16 N` when many values agree on
+/// their highest bits, see the module documentation). The result of [`compute`](Self::compute) does not
 /// depend on what the workspace was used for before.
 #[derive(Debug, Clone, Default)]
 pub struct PersistenceWorkspace {
