@@ -11,6 +11,9 @@ Problems (built here, written as .npy for the Rust example):
 Same settings on both sides: memory 10, gtol 1e-8 (ours relative to max(1, |E|), scipy absolute on
 ||g||_inf), ftol 1e-12 (same formula on both sides), maxiter 20000.
 
+"ours" is the default line search (weak Wolfe condition), "ours-s" the strong Wolfe condition
+(LineSearchCondition::StrongWolfe); the ratios are scipy / ours (default).
+
 Timings: median of REPS runs of the whole minimize call, and of the time spent inside the objective
 (measured by wrapping it on both sides), so that the optimiser's own overhead (total - objective) is
 compared too. scipy's objective is numpy (vectorised; argsort for sorted_gaps), ours is plain Rust.
@@ -144,9 +147,11 @@ def main():
         o = ours[name]
         print(f"{name:12} {'scipy':6} {res.nit:6d} {res.nfev:6d} {res.fun:14.8e} {str(mono):>5} {1e3*total:10.2f} "
               f"{1e3*inside:9.2f} {1e3*(total-inside):11.2f}  {res.message}")
-        print(f"{name:12} {'ours':6} {o['iterations']:6d} {o['evaluations']:6d} {o['energy']:14.8e} "
-              f"{str(o['strictly_decreasing']):>5} {1e3*o['total_s']:10.2f} {1e3*o['objective_s']:9.2f} "
-              f"{1e3*(o['total_s']-o['objective_s']):11.2f}  {o['stop']}")
+        for side, key in [("ours", name), ("ours-s", name + "_strong")]:
+            w = ours[key]
+            print(f"{name:12} {side:6} {w['iterations']:6d} {w['evaluations']:6d} {w['energy']:14.8e} "
+                  f"{str(w['strictly_decreasing']):>5} {1e3*w['total_s']:10.2f} {1e3*w['objective_s']:9.2f} "
+                  f"{1e3*(w['total_s']-w['objective_s']):11.2f}  {w['stop']}")
         ratio_total = total / o["total_s"]
         ratio_over = (total - inside) / max(o["total_s"] - o["objective_s"], 1e-12)
         extra = ""

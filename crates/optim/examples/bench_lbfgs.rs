@@ -7,7 +7,8 @@
 //! * `gaps_x0.npy` (n): start of the piecewise quadratic "sorted gaps" energy (see below);
 //! * `options.json`: `{"memory", "gradient_tolerance", "energy_tolerance", "max_iterations"}`.
 //!
-//! Prints one JSON object per problem: iterations, evaluations, final energy, stop reason,
+//! Each problem is run with the default (weak Wolfe) and the strong Wolfe condition (names
+//! suffixed `_strong`). Prints one JSON object per problem and condition: iterations, evaluations, final energy, stop reason,
 //! whether the energy history is strictly decreasing, the median wall time of the whole
 //! `minimize` call and of the part spent inside the objective (so that the optimiser's own
 //! overhead, `total - objective`, can be compared with scipy's), and writes the final point to
@@ -19,7 +20,7 @@ use std::fs::File;
 use std::io::{BufReader, BufWriter};
 use std::path::Path;
 use std::time::Instant;
-use tofu_optim::{minimize, LbfgsOptions};
+use tofu_optim::{minimize, LbfgsOptions, LineSearchCondition};
 
 fn read_npy(path: &Path) -> Result<(Vec<u64>, Vec<f64>), Box<dyn Error>> {
     let file = BufReader::new(File::open(path).map_err(|e| format!("{}: {e}", path.display()))?);
@@ -184,11 +185,37 @@ fn main() -> Result<(), Box<dyn Error>> {
         }
         f
     };
-    let results = vec![
-        run("rosenbrock", rosenbrock, &rosen_x0, &opts, reps, dir)?,
-        run("quadratic", quad, &quad_x0, &opts, reps, dir)?,
-        run("sorted_gaps", sorted_gaps, &gaps_x0, &opts, reps, dir)?,
-    ];
+    let strong = LbfgsOptions {
+        line_search: LineSearchCondition::StrongWolfe,
+        ..opts.clone()
+    };
+    let mut results = Vec::new();
+    for (suffix, o) in [("", &opts), ("_strong", &strong)] {
+        results.push(run(
+            &format!("rosenbrock{suffix}"),
+            rosenbrock,
+            &rosen_x0,
+            o,
+            reps,
+            dir,
+        )?);
+        results.push(run(
+            &format!("quadratic{suffix}"),
+            quad,
+            &quad_x0,
+            o,
+            reps,
+            dir,
+        )?);
+        results.push(run(
+            &format!("sorted_gaps{suffix}"),
+            sorted_gaps,
+            &gaps_x0,
+            o,
+            reps,
+            dir,
+        )?);
+    }
     println!("{}", serde_json::to_string(&results)?);
     Ok(())
 }

@@ -11,7 +11,7 @@
 //!    a reset, or when every pair so far was skipped) `2 (E_{k-1} - E_k) / |p_k . d|` (N&W eq.
 //!    3.60) if there was a previous step, else `1 / ||d||_2` (a first step of unit length, as in
 //!    scipy and liblbfgs).
-//! 3. The monotone strong-Wolfe line search of [`crate::line_search`] on
+//! 3. The monotone Wolfe line search (strong by default) of [`crate::line_search`] on
 //!    `phi(a) = E(Pi(x_k + a d))`, `Pi` the projection onto the affine set (applied to every trial
 //!    point so that drift is removed at every step, not just periodically), `phi'(a) = P g . d`.
 //! 4. If it finds no point of strictly lower energy: clear the memory and retry once along
@@ -27,9 +27,9 @@ use std::time::Instant;
 
 use crate::constraints::EqualityConstraints;
 use crate::error::OptimError;
-use crate::line_search::{strong_wolfe, LineFunction, LineSearchParams, LineSearchStatus};
+use crate::line_search::{wolfe_search, LineFunction, LineSearchParams, LineSearchStatus};
 use crate::memory::{dot, norm2, norm_inf, Memory};
-use crate::options::{IterationLog, LbfgsOptions, LbfgsReport, StopReason};
+use crate::options::{IterationLog, LbfgsOptions, LbfgsReport, LineSearchCondition, StopReason};
 
 /// The restriction of the objective to the line `x + a d`, with its trial and kept buffers.
 struct Line<'a, F> {
@@ -237,10 +237,11 @@ where
                 c1: options.armijo,
                 c2: options.wolfe,
                 max_evals: budget,
+                strong: options.line_search == LineSearchCondition::StrongWolfe,
             };
-            let result = strong_wolfe(&mut line, f, slope0, alpha0, params);
+            let result = wolfe_search(&mut line, f, slope0, alpha0, params);
             match result.status {
-                LineSearchStatus::StrongWolfe | LineSearchStatus::SufficientDecrease => {
+                LineSearchStatus::Wolfe | LineSearchStatus::SufficientDecrease => {
                     break Some(result.energy)
                 }
                 LineSearchStatus::NoDecrease => {

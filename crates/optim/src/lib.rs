@@ -18,11 +18,24 @@
 //! L-BFGS as in Nocedal & Wright, *Numerical Optimization* (2nd ed., 2006): the two-loop recursion
 //! of Algorithm 7.4 computes `d = -H_k g_k` from the last `m` pairs `s_i = x_{i+1} - x_i`,
 //! `y_i = g_{i+1} - g_i` on the initial matrix `H_k^0 = gamma_k I`, `gamma_k = s.y / y.y`
-//! (eq. 7.20); Algorithm 7.5 is the outer loop. The step comes from a bracketing strong-Wolfe line
+//! (eq. 7.20); Algorithm 7.5 is the outer loop. The step comes from a bracketing Wolfe line
 //! search (N&W Algorithms 3.5 and 3.6, safeguarded cubic/quadratic interpolation, bisection
-//! fallback, extrapolation bounds of Moré & Thuente 1994). The details of one iteration — first
-//! trial step, skipped pairs, reset and steepest-descent retry — are in the docs of the `lbfgs`
-//! module source and summarised on [`minimize`].
+//! fallback, extrapolation bounds and interval-shrink safeguard of Moré & Thuente 1994; on their
+//! six test functions it takes about as many evaluations as they report). Its curvature test is
+//! the weak Wolfe condition by default — Lewis & Overton (2013) show that BFGS with it handles
+//! non-smooth energies, and measured here it does markedly better at kinks than the strong one at
+//! no cost on smooth problems — or the strong one ([`LineSearchCondition`]).
+//!
+//! One iteration, with `p_k` the gradient (projected onto `null(B)` in the projected variant):
+//!
+//! 1. `d = -H_k p_k` by the two-loop recursion (steepest descent when the memory is empty; memory
+//!    cleared and steepest descent used if `d` is not a descent direction);
+//! 2. first trial step `1` with a non-empty memory; with an empty one `2 (E_{k-1} - E_k) / |p_k.d|`
+//!    (N&W eq. 3.60) after a step, `1 / ||p_0||_2` at the first iteration;
+//! 3. line search; if it finds no point of strictly lower energy, clear the memory and retry once
+//!    along `-p_k`; a second failure stops with [`StopReason::LineSearchFailed`];
+//! 4. store `(s, y)` if `s.y > curvature_tolerance ||s|| ||y||`, else skip it;
+//! 5. stopping tests of [`LbfgsOptions`].
 //!
 //! ## Monotone by construction
 //!
@@ -32,7 +45,7 @@
 //! curvature pairs can have `s.y <= 0`. Hence:
 //!
 //! * a step is accepted only if `E(x + a d) <= E(x) + c1 a g.d` **and** `E(x + a d) < E(x)`; the
-//!   line search returns a strong Wolfe point when it finds one, else the acceptable trial of lowest
+//!   line search returns a Wolfe point when it finds one, else the acceptable trial of lowest
 //!   energy, else failure;
 //! * on failure the memory is cleared and the search retried once along steepest descent; a second
 //!   failure stops the run with [`StopReason::LineSearchFailed`] at the current (best) point;
@@ -42,6 +55,13 @@
 //!
 //! So `report.history[k].energy` is strictly decreasing in `k`, and `report.x` is never worse than
 //! `x0`.
+//!
+//! The price of monotonicity is that the attainable accuracy is limited by the rounding of the
+//! energy: once `||g||^2 / lambda` falls below about `eps |E|`, no trial can show a decrease, and a
+//! run with a tighter gradient tolerance ends with [`StopReason::LineSearchFailed`] at a point
+//! whose gradient is about `sqrt(eps |E| lambda)` (scipy's L-BFGS-B ends the same way, with
+//! "ABNORMAL_TERMINATION_IN_LNSRCH"). For `|E|` of order 1 the default `gradient_tolerance = 1e-8`
+//! is above that floor.
 //!
 //! ## Projected variant
 //!
@@ -77,7 +97,7 @@ pub mod options;
 pub use constraints::{EqualityConstraints, DEFAULT_CONSTRAINT_TOLERANCE};
 pub use error::OptimError;
 pub use gradient_check::{check_gradient, GradientCheck};
-pub use options::{IterationLog, LbfgsOptions, LbfgsReport, StopReason};
+pub use options::{IterationLog, LbfgsOptions, LbfgsReport, LineSearchCondition, StopReason};
 
 /// Minimises `E` from `x0` by L-BFGS with a monotone strong-Wolfe line search.
 ///
@@ -87,9 +107,10 @@ pub use options::{IterationLog, LbfgsOptions, LbfgsReport, StopReason};
 ///
 /// One iteration: direction `d = -H g` by the two-loop recursion (steepest descent when the memory
 /// is empty); first trial step `1`, or with an empty memory `2 (E_prev - E) / |g.d|` after a step
-/// and `1 / ||g||_2` at the first iteration; strong-Wolfe search with `c1 = options.armijo`,
-/// `c2 = options.wolfe`; pair `(s, y)` stored if `s.y > curvature_tolerance ||s|| ||y||`. See
-/// [`LbfgsOptions`] for the stopping tests and [`StopReason`] for their meaning.
+/// and `1 / ||g||_2` at the first iteration; Wolfe search with `c1 = options.armijo`,
+/// `c2 = options.wolfe` (weak or strong per `options.line_search`); pair `(s, y)` stored if
+/// `s.y > curvature_tolerance ||s|| ||y||`. See [`LbfgsOptions`] for the stopping tests and
+/// [`StopReason`] for their meaning.
 ///
 /// Output: [`LbfgsReport`] with the final (lowest-energy) iterate, counts, the per-iteration history
 /// (entry 0 = start) and wall time. Cost per iteration `O(m n)` plus the evaluations.

@@ -8,7 +8,10 @@
 //!
 //! * *acceptable* if `phi(a) <= phi(0) + c1 a phi'(0)` **and** `phi(a) < phi(0)` (Armijo, with the
 //!   strict decrease written out so that rounding can never accept an equal energy);
-//! * *strong Wolfe* if moreover `|phi'(a)| <= c2 |phi'(0)|`.
+//! * *strong Wolfe* if moreover `|phi'(a)| <= c2 |phi'(0)|`, *weak Wolfe* if moreover
+//!   `phi'(a) >= c2 phi'(0)` (the search is the same, only the curvature test differs; the weak
+//!   form accepts steps across a kink, which is what lets BFGS learn the kink — Lewis & Overton,
+//!   *Nonsmooth optimization via quasi-Newton methods*, Math. Program. 141, 2013).
 //!
 //! The search brackets (expanding the step by cubic extrapolation into
 //! `[a + 1.1 (a - a_prev), a + 4 (a - a_prev)]`), then zooms (cubic interpolation of the two
@@ -40,13 +43,15 @@ pub(crate) struct LineSearchParams {
     pub c1: f64,
     pub c2: f64,
     pub max_evals: usize,
+    /// Strong (`|phi'(a)| <= c2 |phi'(0)|`) or weak (`phi'(a) >= c2 phi'(0)`) curvature condition.
+    pub strong: bool,
 }
 
 /// Outcome of a search.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum LineSearchStatus {
-    /// The returned step satisfies the strong Wolfe conditions.
-    StrongWolfe,
+    /// The returned step satisfies the (strong or weak, as asked) Wolfe conditions.
+    Wolfe,
     /// The returned step is acceptable (sufficient and strict decrease) but the curvature
     /// condition was not met within the budget.
     SufficientDecrease,
@@ -101,10 +106,10 @@ fn quadratic_minimizer(p: Point, q: Point) -> Option<f64> {
     a.is_finite().then_some(a)
 }
 
-/// Searches for a strong Wolfe step starting from the trial `alpha0 > 0`.
+/// Searches for a Wolfe step (strong or weak per `params.strong`) from the trial `alpha0 > 0`.
 ///
 /// `f0 = phi(0)` and `slope0 = phi'(0) < 0` (the caller guarantees descent).
-pub(crate) fn strong_wolfe<L: LineFunction>(
+pub(crate) fn wolfe_search<L: LineFunction>(
     fun: &mut L,
     f0: f64,
     slope0: f64,
@@ -135,7 +140,11 @@ impl Search {
     }
 
     fn curvature(&self, p: &Point) -> bool {
-        p.d.abs() <= -self.params.c2 * self.slope0
+        if self.params.strong {
+            p.d.abs() <= -self.params.c2 * self.slope0
+        } else {
+            p.d >= self.params.c2 * self.slope0
+        }
     }
 
     fn evaluate<L: LineFunction>(&mut self, fun: &mut L, a: f64) -> Point {
@@ -195,7 +204,7 @@ impl Search {
             fun.keep();
             self.best = Some(cur);
             if self.curvature(&cur) {
-                return self.result(LineSearchStatus::StrongWolfe);
+                return self.result(LineSearchStatus::Wolfe);
             }
             if cur.d >= 0.0 {
                 return self.zoom(fun, cur, prev);
@@ -256,7 +265,7 @@ impl Search {
             fun.keep();
             self.best = Some(cur);
             if self.curvature(&cur) {
-                return self.result(LineSearchStatus::StrongWolfe);
+                return self.result(LineSearchStatus::Wolfe);
             }
             if cur.d * (hi.a - lo.a) >= 0.0 {
                 hi = lo;
@@ -362,11 +371,12 @@ mod tests {
                     c1,
                     c2,
                     max_evals: 40,
+                    strong: true,
                 };
-                let r = strong_wolfe(&mut fun, f0, d0, alpha0, params);
+                let r = wolfe_search(&mut fun, f0, d0, alpha0, params);
                 assert_eq!(
                     r.status,
-                    LineSearchStatus::StrongWolfe,
+                    LineSearchStatus::Wolfe,
                     "function {k} alpha0 {alpha0}"
                 );
                 let (f, d) = phi(r.alpha);
@@ -416,8 +426,9 @@ mod tests {
             c1: 1e-4,
             c2: 0.9,
             max_evals: 30,
+            strong: true,
         };
-        let r = strong_wolfe(&mut fun, f0, d0, 100.0, params);
+        let r = wolfe_search(&mut fun, f0, d0, 100.0, params);
         assert_ne!(r.status, LineSearchStatus::NoDecrease);
         assert!(r.alpha < 0.6 && r.energy < f0);
         assert!(fun.kept.iter().all(|&a| a < 0.6));
@@ -436,8 +447,9 @@ mod tests {
             c1: 1e-4,
             c2: 0.9,
             max_evals: 20,
+            strong: true,
         };
-        let r = strong_wolfe(&mut fun, 0.0, -1.0, 1.0, params);
+        let r = wolfe_search(&mut fun, 0.0, -1.0, 1.0, params);
         assert_eq!(r.status, LineSearchStatus::NoDecrease);
         assert!(fun.kept.is_empty());
         assert_eq!(r.evaluations, 20);
@@ -457,10 +469,33 @@ mod tests {
             c1: 1e-4,
             c2: 0.1,
             max_evals: 20,
+            strong: true,
         };
-        let r = strong_wolfe(&mut fun, 1.0, -1.5, 3.0, params);
+        let r = wolfe_search(&mut fun, 1.0, -1.5, 3.0, params);
         assert_eq!(r.status, LineSearchStatus::SufficientDecrease);
         assert!(r.energy < 1.0);
         assert!((r.alpha - 1.0).abs() < 0.1, "alpha {}", r.alpha);
+    }
+
+    #[test]
+    fn weak_wolfe_steps_across_a_kink() {
+        // Same V as above: the weak condition accepts the first trial beyond the kink, where
+        // phi' = 0.5 >= c2 phi'(0), so the pair (s, y) sees the jump of the derivative.
+        let phi = |a: f64| ((a - 1.0).abs() - 0.5 * a, if a < 1.0 { -1.5 } else { 0.5 });
+        let mut fun = Closure {
+            f: phi,
+            last: 0.0,
+            kept: vec![],
+        };
+        let params = LineSearchParams {
+            c1: 1e-4,
+            c2: 0.1,
+            max_evals: 20,
+            strong: false,
+        };
+        let r = wolfe_search(&mut fun, 1.0, -1.5, 1.5, params);
+        assert_eq!(r.status, LineSearchStatus::Wolfe);
+        assert_eq!((r.alpha, r.slope, r.evaluations), (1.5, 0.5, 1));
+        assert!(r.energy < 1.0);
     }
 }

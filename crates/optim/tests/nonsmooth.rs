@@ -101,3 +101,124 @@ fn sorted_gap_energy_decreases_strictly_from_many_starts() {
         assert!(r.x.iter().all(|v| v.is_finite()));
     }
 }
+
+mod random_max_affine {
+    use super::*;
+    use proptest::prelude::*;
+    use rand::{Rng, SeedableRng};
+    use tofu_optim::LineSearchCondition;
+
+    /// `E(x) = max_j (a_j . x + b_j) + |x|^2 / 2`, a convex piecewise quadratic.
+    fn energy(a: &[Vec<f64>], b: &[f64], x: &[f64], g: &mut [f64]) -> f64 {
+        let (jmax, vmax) = a
+            .iter()
+            .zip(b)
+            .map(|(aj, bj)| aj.iter().zip(x).map(|(p, q)| p * q).sum::<f64>() + bj)
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |(bj, bv), (j, v)| {
+                if v > bv {
+                    (j, v)
+                } else {
+                    (bj, bv)
+                }
+            });
+        for i in 0..x.len() {
+            g[i] = a[jmax][i] + x[i];
+        }
+        vmax + 0.5 * x.iter().map(|v| v * v).sum::<f64>()
+    }
+
+    /// Brute-force minimum over a 601 x 601 grid of [-3, 3]^2 (the minimiser has
+    /// |x| <= max_j |a_j| <= 2 sqrt(2)); within about 1e-4 of the true minimum.
+    fn grid_minimum(a: &[Vec<f64>], b: &[f64]) -> f64 {
+        let mut best = f64::INFINITY;
+        let mut g = [0.0; 2];
+        let m = 600;
+        for i in 0..=m {
+            for j in 0..=m {
+                let p = [
+                    -3.0 + 6.0 * i as f64 / m as f64,
+                    -3.0 + 6.0 * j as f64 / m as f64,
+                ];
+                best = best.min(energy(a, b, &p, &mut g));
+            }
+        }
+        best
+    }
+
+    fn options(kind: LineSearchCondition) -> LbfgsOptions {
+        LbfgsOptions {
+            line_search: kind,
+            ..LbfgsOptions::default()
+        }
+    }
+
+    /// Strong against weak Wolfe on 60 random 2-D max-of-4-affine energies: how far above the
+    /// brute-force minimum each ends. The weak form must do at least as well overall.
+    #[test]
+    fn weak_wolfe_copes_better_with_kinks() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2013);
+        let (mut gap_strong, mut gap_weak) = (0.0, 0.0);
+        let (mut close_strong, mut close_weak) = (0, 0);
+        let cases = 60;
+        for _ in 0..cases {
+            let a: Vec<Vec<f64>> = (0..4)
+                .map(|_| vec![rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0)])
+                .collect();
+            let b: Vec<f64> = (0..4).map(|_| rng.random_range(-2.0..2.0)).collect();
+            let x0 = [rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0)];
+            let best = grid_minimum(&a, &b);
+            for (kind, gap, close) in [
+                (
+                    LineSearchCondition::StrongWolfe,
+                    &mut gap_strong,
+                    &mut close_strong,
+                ),
+                (
+                    LineSearchCondition::WeakWolfe,
+                    &mut gap_weak,
+                    &mut close_weak,
+                ),
+            ] {
+                let r = minimize(
+                    |x: &[f64], g: &mut [f64]| energy(&a, &b, x, g),
+                    &x0,
+                    &options(kind),
+                )
+                .unwrap();
+                assert_strictly_decreasing(&r);
+                let d = (r.energy - best).max(0.0);
+                *gap += d / cases as f64;
+                *close += usize::from(d < 1e-3);
+            }
+        }
+        println!("mean gap above the grid minimum: strong {gap_strong:.3e}, weak {gap_weak:.3e}; within 1e-3: strong {close_strong}/{cases}, weak {close_weak}/{cases}");
+        assert!(gap_weak <= gap_strong && close_weak >= close_strong);
+        assert!(
+            close_weak * 10 >= cases * 9,
+            "weak Wolfe within 1e-3 in only {close_weak}/{cases}"
+        );
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(32))]
+
+        /// Whatever the line-search condition, the history is strictly decreasing on random
+        /// max-of-affine energies and the result never exceeds the start.
+        #[test]
+        fn strictly_decreasing_for_both_conditions(
+            coeffs in proptest::collection::vec(-2.0f64..2.0, 12),
+            x0 in proptest::collection::vec(-3.0f64..3.0, 2),
+            weak in any::<bool>(),
+        ) {
+            let a: Vec<Vec<f64>> = coeffs.chunks(3).map(|c| vec![c[0], c[1]]).collect();
+            let b: Vec<f64> = coeffs.chunks(3).map(|c| c[2]).collect();
+            let kind = if weak { LineSearchCondition::WeakWolfe } else { LineSearchCondition::StrongWolfe };
+            let r = minimize(|x: &[f64], g: &mut [f64]| energy(&a, &b, x, g), &x0, &options(kind)).unwrap();
+            for w in r.history.windows(2) {
+                prop_assert!(w[1].energy < w[0].energy);
+            }
+            prop_assert!(r.energy <= r.initial_energy);
+        }
+    }
+}

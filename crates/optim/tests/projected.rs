@@ -336,3 +336,15 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn no_constraints_reproduce_the_unconstrained_run_exactly() {
+    let c = EqualityConstraints::none(2);
+    let a = minimize_projected(rosenbrock, &[-1.2, 1.0], &c, &LbfgsOptions::default()).unwrap();
+    let b = tofu_optim::minimize(rosenbrock, &[-1.2, 1.0], &LbfgsOptions::default()).unwrap();
+    assert_eq!(a.x, b.x);
+    assert_eq!(
+        (a.iterations, a.evaluations, a.stop),
+        (b.iterations, b.evaluations, b.stop)
+    );
+}

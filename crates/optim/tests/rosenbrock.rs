@@ -2,7 +2,7 @@
 
 mod common;
 use common::*;
-use tofu_optim::{minimize, LbfgsOptions, StopReason};
+use tofu_optim::{minimize, LbfgsOptions, LineSearchCondition, StopReason};
 
 #[test]
 fn rosenbrock_gradient_is_right() {
@@ -12,9 +12,19 @@ fn rosenbrock_gradient_is_right() {
 
 #[test]
 fn rosenbrock_2d_from_the_classical_start() {
+    for line_search in [
+        LineSearchCondition::WeakWolfe,
+        LineSearchCondition::StrongWolfe,
+    ] {
+        rosenbrock_2d(line_search);
+    }
+}
+
+fn rosenbrock_2d(line_search: LineSearchCondition) {
     let opts = LbfgsOptions {
         gradient_tolerance: 1e-10,
         energy_tolerance: 0.0,
+        line_search,
         ..LbfgsOptions::default()
     };
     let r = minimize(rosenbrock, &[-1.2, 1.0], &opts).unwrap();
