@@ -425,3 +425,53 @@ proptest! {
         }
     }
 }
+
+/// Real data (run with `cargo test -p tofu-geometry --test geodesic_heat -- --ignored`): on FAUST
+/// `tr_reg_000` every distance is finite and d(a, b) ~ d(b, a) within 2%. Beyond 4 mean edge
+/// lengths from 5 sources, measured: `d / dijkstra` has mean 0.944-0.970 (Dijkstra on edges
+/// overestimates by a few percent) and max 0.98-1.16, `d / chord` has min 0.855-1.017. The
+/// extremes are the heat method's own error where the mesh is much finer or coarser than its mean
+/// edge length (which sets t); potpourri3d gives the same values to 0.4% (`bench/geodesic.py`).
+#[test]
+#[ignore = "reads /work/shared/data/faust/tr_reg_000.ply"]
+fn faust_distances_are_consistent() {
+    let path = std::path::Path::new("/work/shared/data/faust/tr_reg_000.ply");
+    if !path.exists() {
+        eprintln!("{} is absent: nothing checked", path.display());
+        return;
+    }
+    let mesh = tofu_geometry::io::read_mesh(path).unwrap();
+    let geo = HeatGeodesics::new(&mesh).unwrap();
+    let h = mesh.mean_edge_length();
+    let sources = [0usize, 1000, 3000, 5000, 6889];
+    let fields = geo.distances_from(&sources).unwrap();
+    for (k, &s) in sources.iter().enumerate() {
+        let upper = dijkstra(&mesh, s);
+        let p = mesh.vertices()[s];
+        let (mut low, mut high, mut sum, mut count) = (f64::INFINITY, 0.0f64, 0.0, 0);
+        for (i, &d) in fields[k].iter().enumerate() {
+            assert!(d.is_finite());
+            let chord = dist3(p, mesh.vertices()[i]);
+            if chord > 4.0 * h {
+                low = low.min(d / chord);
+                high = high.max(d / upper[i]);
+                sum += d / upper[i];
+                count += 1;
+            }
+        }
+        let mean = sum / count as f64;
+        eprintln!("source {s}: min d / chord {low:.3}, d / dijkstra mean {mean:.3} max {high:.3}");
+        assert!(low > 0.85 && high < 1.25, "source {s}: {low} {high}");
+        assert!(
+            mean > 0.9 && mean < 1.0,
+            "source {s}: mean d / dijkstra {mean}"
+        );
+        for (j, &t) in sources.iter().enumerate() {
+            let (a, b) = (fields[k][t], fields[j][s]);
+            assert!(
+                (a - b).abs() <= 0.02 * a.max(b) + h,
+                "{s}<->{t}: {a} vs {b}"
+            );
+        }
+    }
+}
