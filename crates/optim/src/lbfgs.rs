@@ -11,7 +11,7 @@
 //!    a reset, or when every pair so far was skipped) `2 (E_{k-1} - E_k) / |p_k . d|` (N&W eq.
 //!    3.60) if there was a previous step, else `1 / ||d||_2` (a first step of unit length, as in
 //!    scipy and liblbfgs).
-//! 3. The monotone Wolfe line search (strong by default) of [`crate::line_search`] on
+//! 3. The monotone Wolfe line search (weak condition by default, strong as an option) of [`crate::line_search`] on
 //!    `phi(a) = E(Pi(x_k + a d))`, `Pi` the projection onto the affine set (applied to every trial
 //!    point so that drift is removed at every step, not just periodically), `phi'(a) = P g . d`.
 //! 4. If it finds no point of strictly lower energy: clear the memory and retry once along

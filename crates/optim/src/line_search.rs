@@ -1,4 +1,4 @@
-//! A monotone bracketing line search for the strong Wolfe conditions
+//! A monotone bracketing line search for the (strong or weak) Wolfe conditions
 //! (Nocedal & Wright, *Numerical Optimization*, 2nd ed., Algorithms 3.5 and 3.6, with the
 //! safeguarded cubic interpolation of section 3.5 and the extrapolation bounds of Moré & Thuente,
 //! *Line search algorithms with guaranteed sufficient decrease*, ACM TOMS 20(3), 1994).
@@ -14,13 +14,16 @@
 //!   *Nonsmooth optimization via quasi-Newton methods*, Math. Program. 141, 2013).
 //!
 //! The search brackets (expanding the step by cubic extrapolation into
-//! `[a + 1.1 (a - a_prev), a + 4 (a - a_prev)]`), then zooms (cubic interpolation of the two
-//! bracket ends, quadratic when the cubic has no minimiser, bisection when the interpolant falls in
-//! the outer tenths of the bracket or an end is non-finite). A trial whose energy or gradient is NaN
+//! `[a + 1.1 (a - a_prev), a + 4 (a - a_prev)]`), then zooms: cubic interpolation of the two
+//! bracket ends, quadratic when the cubic has no minimiser, the trial clamped to at least 0.1% of
+//! the bracket width from its ends; bisection when an end is non-finite or when two zoom steps
+//! did not shrink the bracket to 2/3 of its width (Moré & Thuente's safeguard), so the bracket
+//! shrinks geometrically. Within the zoom a trial whose energy ties the best one at rounding level
+//! replaces it (slopes still separate points there). A trial whose energy or gradient is NaN
 //! or infinite is treated as "too far": it becomes the upper end of the bracket and is never
 //! accepted.
 //!
-//! Monotonicity is the contract: the search returns a strong Wolfe point, or else the acceptable
+//! Monotonicity is the contract: the search returns a Wolfe point, or else the acceptable
 //! trial of lowest energy seen (if the budget ran out or the bracket collapsed — this is what
 //! happens at the kinks of piecewise smooth energies, where `phi'` jumps), or reports that no trial
 //! decreased the energy. It never returns a point with `phi(a) >= phi(0)`.
@@ -221,7 +224,7 @@ impl Search {
     }
 
     /// N&W Algorithm 3.6. Invariants: `lo` is the start point or the best acceptable trial so far;
-    /// the bracket between `lo` and `hi` contains strong Wolfe points (or `hi` is non-finite).
+    /// the bracket between `lo` and `hi` contains Wolfe points (or `hi` is non-finite).
     fn zoom<L: LineFunction>(
         &mut self,
         fun: &mut L,
