@@ -10,6 +10,7 @@
 #![deny(missing_docs)]
 
 pub mod convert;
+pub mod descriptors;
 pub mod error;
 pub mod eval;
 pub mod icp;
