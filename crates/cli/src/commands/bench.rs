@@ -1,0 +1,449 @@
+//! `tofu bench --data DIR --pairs FILE [--gt identity|vts] [--methods init,icp,zoomout] [--landmarks N]
+//! [--jobs N] -o OUT`: map every pair of a benchmark with several methods and evaluate them.
+//!
+//! Every shape's basis is computed once however many pairs use it, and every target's heat-method
+//! factorisation once. Per pair, the initial map (descriptors + Nogneng-Ovsjanikov solve) is computed
+//! once and handed to every method; the geodesic errors of all methods are evaluated together, so each
+//! needed distance field on the target is computed once per pair. Pairs run in parallel on `--jobs`
+//! threads; results do not depend on the thread count.
+//!
+//! Ground truth: `identity` (vertex i of SOURCE corresponds to vertex i of TARGET; every vertex is
+//! evaluated), or `vts` (`DIR/corres/NAME.vts`, 1-based, one line per sample point k: the sample's
+//! vertex on that shape; point k of SOURCE corresponds to point k of TARGET and the error is evaluated
+//! at every sample point).
+//!
+//! Landmarks are points of the ground truth: the first is the template vertex `--landmark-template`
+//! (4661, the front of the right leg below the knee, as in the paper's 7.4) — for `vts` ground truth
+//! the sample k with `DIR/corres/sampleID.vts[k] = 4661 + 1` — and further ones are chosen by
+//! farthest-point sampling (Euclidean, on the SOURCE) among the ground-truth points.
+//!
+//! Means are over pairs of the per-pair mean error (all pairs have the same number of evaluated
+//! points on FAUST); `seconds_per_pair` of a method includes the initial map it starts from.
+
+use crate::error::CliError;
+use crate::files::write_atomic;
+use crate::pipeline::{initial_map, method_by_name, Method, PipelineOptions, PreparedShape};
+use clap::Args as ClapArgs;
+use indicatif::{ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use tofu_fmaps::eval::{cumulative_curve, default_thresholds};
+use tofu_geometry::geodesic::HeatGeodesics;
+
+/// Arguments of `tofu bench`.
+#[derive(ClapArgs)]
+pub struct Args {
+    /// Directory of the meshes (NAME.ply, NAME.off or NAME.obj).
+    #[arg(long)]
+    data: PathBuf,
+    /// Pairs file: `SOURCE TARGET [CATEGORY]` per line, `#` starts a comment.
+    #[arg(long)]
+    pairs: PathBuf,
+    /// Ground truth: identity or vts (DIR/corres/NAME.vts, 1-based).
+    #[arg(long, default_value = "identity")]
+    gt: String,
+    /// Comma-separated methods (init, icp, zoomout).
+    #[arg(long, default_value = "init,icp,zoomout")]
+    methods: String,
+    /// Number of landmarks (0 for none).
+    #[arg(long, default_value_t = 1)]
+    landmarks: usize,
+    /// The template vertex of the first landmark.
+    #[arg(long, default_value_t = 4661)]
+    landmark_template: usize,
+    /// Number of worker threads (default: all cores).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Size of the initial functional map.
+    #[arg(short, default_value_t = 50)]
+    k: usize,
+    /// Final size of ZoomOut.
+    #[arg(long, default_value_t = 100)]
+    zoomout_to: usize,
+    /// Use only the first N pairs of the file.
+    #[arg(long)]
+    limit: Option<usize>,
+    /// Output directory: summary.json, curves.csv, pairs.csv.
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+/// One line of the pairs file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairSpec {
+    /// Source shape name.
+    pub source: String,
+    /// Target shape name.
+    pub target: String,
+    /// Category (`all` when the line has none).
+    pub category: String,
+}
+
+/// Parse a pairs file.
+pub fn read_pairs(path: &Path) -> Result<Vec<PairSpec>, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::new(format!("{}: {e}", path.display())))?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let cells: Vec<&str> = line.split_whitespace().collect();
+        if cells.len() < 2 || cells.len() > 3 {
+            return Err(CliError::new(format!(
+                "{}: line {}: expected 'SOURCE TARGET [CATEGORY]', found {} fields",
+                path.display(),
+                i + 1,
+                cells.len()
+            )));
+        }
+        out.push(PairSpec {
+            source: cells[0].to_string(),
+            target: cells[1].to_string(),
+            category: cells.get(2).unwrap_or(&"all").to_string(),
+        });
+    }
+    if out.is_empty() {
+        return Err(CliError::new(format!("{}: no pairs", path.display())));
+    }
+    Ok(out)
+}
+
+fn mesh_path(dir: &Path, name: &str) -> Result<PathBuf, CliError> {
+    for ext in ["ply", "off", "obj"] {
+        let p = dir.join(format!("{name}.{ext}"));
+        if p.exists() {
+            return Ok(p);
+        }
+    }
+    Err(CliError::new(format!(
+        "{}: no mesh named {name} (.ply, .off or .obj)",
+        dir.display()
+    )))
+}
+
+fn read_vts(path: &Path, n: usize) -> Result<Vec<usize>, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::new(format!("{}: {e}", path.display())))?;
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let t = line.trim();
+        if t.is_empty() {
+            continue;
+        }
+        let v: usize = t
+            .parse()
+            .ok()
+            .filter(|&v: &usize| v >= 1 && v <= n)
+            .ok_or_else(|| {
+                CliError::new(format!(
+                    "{}: line {}: '{t}' is not a 1-based vertex of a {n}-vertex mesh",
+                    path.display(),
+                    i + 1
+                ))
+            })?;
+        out.push(v - 1);
+    }
+    Ok(out)
+}
+
+/// Ground-truth points of a shape: the vertex of each point of the ground truth.
+fn gt_points(args: &Args, shape: &PreparedShape) -> Result<Vec<usize>, CliError> {
+    match args.gt.as_str() {
+        "identity" => Ok((0..shape.mesh.n_vertices()).collect()),
+        "vts" => read_vts(
+            &args.data.join("corres").join(format!("{}.vts", shape.name)),
+            shape.mesh.n_vertices(),
+        ),
+        g => Err(CliError::new(format!(
+            "--gt must be identity or vts, not '{g}'"
+        ))),
+    }
+}
+
+/// Indices (into the ground-truth points) of the landmarks.
+fn landmark_indices(
+    args: &Args,
+    source: &PreparedShape,
+    points: &[usize],
+) -> Result<Vec<usize>, CliError> {
+    if args.landmarks == 0 {
+        return Ok(Vec::new());
+    }
+    let first = match args.gt.as_str() {
+        "vts" => {
+            let ids = read_vts(
+                &args.data.join("corres").join("sampleID.vts"),
+                usize::MAX - 1,
+            )?;
+            ids.iter()
+                .position(|&v| v == args.landmark_template)
+                .ok_or_else(|| {
+                    CliError::new(format!(
+                        "template vertex {} is not among the samples of corres/sampleID.vts",
+                        args.landmark_template
+                    ))
+                })?
+        }
+        _ => args.landmark_template,
+    };
+    if first >= points.len() {
+        return Err(CliError::new(format!(
+            "landmark template {} is not a ground-truth point ({} points)",
+            args.landmark_template,
+            points.len()
+        )));
+    }
+    let x = source.mesh.vertices();
+    let mut chosen = vec![first];
+    let d2 = |a: usize, b: usize| {
+        let (p, q) = (x[points[a]], x[points[b]]);
+        (0..3).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>()
+    };
+    let mut nearest: Vec<f64> = (0..points.len()).map(|i| d2(i, first)).collect();
+    while chosen.len() < args.landmarks.min(points.len()) {
+        let (best, _) =
+            nearest
+                .iter()
+                .enumerate()
+                .fold((0, -1.0), |b, (i, &d)| if d > b.1 { (i, d) } else { b });
+        chosen.push(best);
+        for (i, n) in nearest.iter_mut().enumerate() {
+            *n = n.min(d2(i, best));
+        }
+    }
+    Ok(chosen)
+}
+
+struct PairResult {
+    errors: Vec<Vec<f64>>,
+    seconds: Vec<f64>,
+}
+
+fn run_pair(
+    args: &Args,
+    spec: &PairSpec,
+    shapes: &HashMap<String, PreparedShape>,
+    geodesics: &HashMap<String, HeatGeodesics>,
+    gt: &HashMap<String, Vec<usize>>,
+    methods: &[Box<dyn Method>],
+    options: &PipelineOptions,
+) -> Result<PairResult, CliError> {
+    let context =
+        |e: CliError| CliError::new(format!("pair {} -> {}: {e}", spec.source, spec.target));
+    let source = &shapes[&spec.source];
+    let target = &shapes[&spec.target];
+    let (ps, pt) = (&gt[&spec.source], &gt[&spec.target]);
+    if ps.len() != pt.len() {
+        return Err(context(CliError::new(format!(
+            "the ground truth has {} points on the source and {} on the target",
+            ps.len(),
+            pt.len()
+        ))));
+    }
+    let lm = landmark_indices(args, source, ps).map_err(context)?;
+    let l_target: Vec<usize> = lm.iter().map(|&i| pt[i]).collect();
+    let l_source: Vec<usize> = lm.iter().map(|&i| ps[i]).collect();
+    // Shape 1 = TARGET, shape 2 = SOURCE: p2p_21 maps source vertices to target vertices.
+    let pair = initial_map(target, source, &l_target, &l_source, options).map_err(context)?;
+    let mut seconds = Vec::new();
+    let mut queries = Vec::new();
+    for m in methods {
+        let t = Instant::now();
+        let out = m.run(&pair).map_err(context)?;
+        seconds.push(pair.init_seconds + t.elapsed().as_secs_f64());
+        queries.extend(ps.iter().zip(pt).map(|(&s, &g)| (g, out.p2p_21[s])));
+    }
+    let d = geodesics[&spec.target]
+        .distances_between(&queries)
+        .map_err(|e| context(e.into()))?;
+    let scale = 1.0 / target.mesh.area().sqrt();
+    let errors = d
+        .chunks(ps.len())
+        .map(|c| c.iter().map(|v| v * scale).collect())
+        .collect();
+    Ok(PairResult { errors, seconds })
+}
+
+fn mean(v: &[f64]) -> f64 {
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
+/// Run the benchmark.
+pub fn run(args: Args) -> Result<(), CliError> {
+    let start = Instant::now();
+    let methods: Vec<Box<dyn Method>> = args
+        .methods
+        .split(',')
+        .map(|m| method_by_name(m.trim()))
+        .collect::<Result<_, _>>()?;
+    if !matches!(args.gt.as_str(), "identity" | "vts") {
+        return Err(CliError::new(format!(
+            "--gt must be identity or vts, not '{}'",
+            args.gt
+        )));
+    }
+    let mut pairs = read_pairs(&args.pairs)?;
+    if let Some(l) = args.limit {
+        pairs.truncate(l);
+    }
+    let options = PipelineOptions {
+        k: args.k,
+        zoomout_to: args.zoomout_to.max(args.k),
+        ..PipelineOptions::default()
+    };
+    let mut names: Vec<String> = pairs
+        .iter()
+        .flat_map(|p| [p.source.clone(), p.target.clone()])
+        .collect();
+    names.sort();
+    names.dedup();
+    let paths: Vec<PathBuf> = names
+        .iter()
+        .map(|n| mesh_path(&args.data, n))
+        .collect::<Result<_, _>>()?;
+    std::fs::create_dir_all(&args.output)
+        .map_err(|e| CliError::new(format!("{}: cannot create ({e})", args.output.display())))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| CliError::new(format!("cannot start {:?} threads: {e}", args.jobs)))?;
+    let style = ProgressStyle::with_template("{msg:>8} [{bar:40}] {pos}/{len} ETA {eta}")
+        .expect("valid template")
+        .progress_chars("=> ");
+
+    let bar = ProgressBar::new(names.len() as u64).with_style(style.clone());
+    bar.set_message("shapes");
+    let targets: std::collections::HashSet<&str> =
+        pairs.iter().map(|p| p.target.as_str()).collect();
+    let prepared: Vec<(PreparedShape, Option<HeatGeodesics>)> = pool.install(|| {
+        names
+            .par_iter()
+            .zip(&paths)
+            .map(|(name, path)| {
+                let mesh = tofu_geometry::io::read_mesh(path)?;
+                let geo = if targets.contains(name.as_str()) {
+                    Some(HeatGeodesics::new(&mesh)?)
+                } else {
+                    None
+                };
+                let s = PreparedShape::new(name.clone(), mesh, &options)?;
+                bar.inc(1);
+                Ok((s, geo))
+            })
+            .collect::<Result<Vec<_>, CliError>>()
+    })?;
+    bar.finish_and_clear();
+    let basis_seconds: Vec<f64> = prepared.iter().map(|(s, _)| s.basis_seconds).collect();
+    let mut shapes = HashMap::new();
+    let mut geodesics = HashMap::new();
+    for (s, g) in prepared {
+        if let Some(g) = g {
+            geodesics.insert(s.name.clone(), g);
+        }
+        shapes.insert(s.name.clone(), s);
+    }
+    let mut gt = HashMap::new();
+    for (name, s) in &shapes {
+        gt.insert(name.clone(), gt_points(&args, s)?);
+    }
+
+    let bar = ProgressBar::new(pairs.len() as u64).with_style(style);
+    bar.set_message("pairs");
+    let results: Vec<PairResult> = pool.install(|| {
+        pairs
+            .par_iter()
+            .map(|p| {
+                let r = run_pair(&args, p, &shapes, &geodesics, &gt, &methods, &options);
+                bar.inc(1);
+                r
+            })
+            .collect::<Result<_, _>>()
+    })?;
+    bar.finish_and_clear();
+
+    let thresholds = default_thresholds();
+    let names_m: Vec<&str> = methods.iter().map(|m| m.name()).collect();
+    let mut summary_methods = serde_json::Map::new();
+    let mut curves: Vec<Vec<f64>> = Vec::new();
+    let mut pairs_csv = String::from("source,target,category,method,mean_error,seconds\n");
+    for (mi, name) in names_m.iter().enumerate() {
+        let per_pair: Vec<f64> = results.iter().map(|r| mean(&r.errors[mi])).collect();
+        let mut by_cat: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
+        for (p, e) in pairs.iter().zip(&per_pair) {
+            by_cat.entry(p.category.as_str()).or_default().push(*e);
+        }
+        let secs: Vec<f64> = results.iter().map(|r| r.seconds[mi]).collect();
+        let mut curve = vec![0.0; thresholds.len()];
+        for r in &results {
+            for (c, v) in curve
+                .iter_mut()
+                .zip(cumulative_curve(&r.errors[mi], &thresholds))
+            {
+                *c += v / results.len() as f64;
+            }
+        }
+        curves.push(curve);
+        let cats: serde_json::Map<String, serde_json::Value> = by_cat
+            .iter()
+            .map(|(c, v)| (c.to_string(), serde_json::json!(mean(v))))
+            .collect();
+        summary_methods.insert(
+            name.to_string(),
+            serde_json::json!({
+                "mean_error": mean(&per_pair),
+                "by_category": cats,
+                "seconds_per_pair": mean(&secs),
+            }),
+        );
+        for ((p, e), s) in pairs.iter().zip(&per_pair).zip(&secs) {
+            pairs_csv.push_str(&format!(
+                "{},{},{},{name},{e},{s}\n",
+                p.source, p.target, p.category
+            ));
+        }
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let summary = serde_json::json!({
+        "pairs": pairs.len(),
+        "seconds": seconds,
+        "shapes": names.len(),
+        "basis_seconds_per_shape": mean(&basis_seconds),
+        "methods": summary_methods,
+    });
+    let mut curves_csv = format!("threshold,{}\n", names_m.join(","));
+    for (i, t) in thresholds.iter().enumerate() {
+        let row: Vec<String> = curves.iter().map(|c| c[i].to_string()).collect();
+        curves_csv.push_str(&format!("{t},{}\n", row.join(",")));
+    }
+    write_atomic(
+        &args.output.join("summary.json"),
+        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
+    )?;
+    write_atomic(&args.output.join("curves.csv"), curves_csv.as_bytes())?;
+    write_atomic(&args.output.join("pairs.csv"), pairs_csv.as_bytes())?;
+    println!(
+        "{} pairs, {} shapes, {:.1} s",
+        pairs.len(),
+        names.len(),
+        seconds
+    );
+    println!("{:<12} {:>10} {:>12}", "method", "mean error", "s / pair");
+    for name in &names_m {
+        let m = &summary["methods"][name];
+        println!(
+            "{:<12} {:>10.4} {:>12.3}",
+            name,
+            m["mean_error"].as_f64().unwrap_or(f64::NAN),
+            m["seconds_per_pair"].as_f64().unwrap_or(f64::NAN)
+        );
+    }
+    println!(
+        "wrote {}/{{summary.json,curves.csv,pairs.csv}}",
+        args.output.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,143 @@
+//! `tofu match MESH1 MESH2 [-k K] [--landmarks FILE] [--refine none|icp|zoomout] -o DIR`.
+
+use crate::error::CliError;
+use crate::files::write_atomic;
+use crate::pipeline::{initial_map, method_by_name, PipelineOptions, PreparedShape};
+use clap::Args as ClapArgs;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `tofu match`.
+#[derive(ClapArgs)]
+pub struct Args {
+    /// Shape 1 (the map's TARGET: `p2p_21` holds vertices of this mesh).
+    mesh1: PathBuf,
+    /// Shape 2 (the map's SOURCE: `p2p_21` has one entry per vertex of this mesh).
+    mesh2: PathBuf,
+    /// Size of the initial functional map.
+    #[arg(short, default_value_t = 50)]
+    k: usize,
+    /// Corresponding landmarks, one pair `VERTEX1 VERTEX2` (0-based) per line.
+    #[arg(long)]
+    landmarks: Option<PathBuf>,
+    /// Refinement of the initial map: none, icp or zoomout.
+    #[arg(long, default_value = "none")]
+    refine: String,
+    /// Final size of ZoomOut.
+    #[arg(long, default_value_t = 100)]
+    zoomout_to: usize,
+    /// Output directory: writes p2p_21.txt and fmap_12.txt.
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+/// Read `VERTEX1 VERTEX2` lines (0-based) checked against the vertex counts.
+pub fn read_landmark_pairs(
+    path: &Path,
+    n1: usize,
+    n2: usize,
+) -> Result<(Vec<usize>, Vec<usize>), CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::new(format!("{}: {e}", path.display())))?;
+    let (mut l1, mut l2) = (Vec::new(), Vec::new());
+    for (i, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let cells: Vec<&str> = line.split_whitespace().collect();
+        let parse = |j: usize, n: usize| -> Result<usize, CliError> {
+            let c = cells.get(j).ok_or_else(|| {
+                CliError::new(format!(
+                    "{}: line {}: expected two vertex indices",
+                    path.display(),
+                    i + 1
+                ))
+            })?;
+            let v: usize = c.parse().map_err(|_| {
+                CliError::new(format!(
+                    "{}: line {}: '{c}' is not a vertex index",
+                    path.display(),
+                    i + 1
+                ))
+            })?;
+            if v >= n {
+                return Err(CliError::new(format!(
+                    "{}: line {}: vertex {v} is out of range (the mesh has {n} vertices)",
+                    path.display(),
+                    i + 1
+                )));
+            }
+            Ok(v)
+        };
+        l1.push(parse(0, n1)?);
+        l2.push(parse(1, n2)?);
+    }
+    Ok((l1, l2))
+}
+
+/// Compute, refine and write the map.
+pub fn run(a: Args) -> Result<(), CliError> {
+    let method = match a.refine.as_str() {
+        "none" => method_by_name("init")?,
+        m => method_by_name(m)?,
+    };
+    let options = PipelineOptions {
+        k: a.k,
+        zoomout_to: a.zoomout_to.max(a.k),
+        ..PipelineOptions::default()
+    };
+    if !a.output.is_dir() {
+        std::fs::create_dir_all(&a.output)
+            .map_err(|e| CliError::new(format!("{}: cannot create ({e})", a.output.display())))?;
+    }
+    let t = Instant::now();
+    let m1 = tofu_geometry::io::read_mesh(&a.mesh1)?;
+    let m2 = tofu_geometry::io::read_mesh(&a.mesh2)?;
+    let (l1, l2) = match &a.landmarks {
+        Some(p) => read_landmark_pairs(p, m1.n_vertices(), m2.n_vertices())?,
+        None => (Vec::new(), Vec::new()),
+    };
+    eprintln!("read meshes: {:.2} s", t.elapsed().as_secs_f64());
+    let s1 = PreparedShape::new(a.mesh1.display().to_string(), m1, &options)?;
+    let s2 = PreparedShape::new(a.mesh2.display().to_string(), m2, &options)?;
+    eprintln!(
+        "bases ({} eigenpairs): {:.2} s + {:.2} s",
+        options.basis_size(),
+        s1.basis_seconds,
+        s2.basis_seconds
+    );
+    let pair = initial_map(&s1, &s2, &l1, &l2, &options)?;
+    eprintln!(
+        "descriptors, solve and conversion ({} landmarks): {:.2} s",
+        l1.len(),
+        pair.init_seconds
+    );
+    let t = Instant::now();
+    let out = method.run(&pair)?;
+    if a.refine != "none" {
+        eprintln!("{}: {:.2} s", a.refine, t.elapsed().as_secs_f64());
+    }
+    let p2p: String = out.p2p_21.iter().map(|v| format!("{v}\n")).collect();
+    let c = &out.fmap_12;
+    let mut fmap = String::new();
+    for i in 0..c.nrows() {
+        let row: Vec<String> = (0..c.ncols())
+            .map(|j| format!("{:.17e}", c[(i, j)]))
+            .collect();
+        fmap.push_str(&row.join(" "));
+        fmap.push('\n');
+    }
+    write_atomic(&a.output.join("p2p_21.txt"), p2p.as_bytes())?;
+    write_atomic(&a.output.join("fmap_12.txt"), fmap.as_bytes())?;
+    println!(
+        "wrote {}/p2p_21.txt ({} entries: for each vertex of {}, a vertex of {}) and fmap_12.txt ({} x {})",
+        a.output.display(),
+        out.p2p_21.len(),
+        a.mesh2.display(),
+        a.mesh1.display(),
+        c.nrows(),
+        c.ncols()
+    );
+    Ok(())
+}

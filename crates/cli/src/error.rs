@@ -1,0 +1,46 @@
+//! The command line's error: one line of text for the user, and a non-zero exit code.
+
+use std::fmt;
+
+/// An error to report to the user as `error: <message>`.
+#[derive(Debug)]
+pub struct CliError {
+    message: String,
+}
+
+impl CliError {
+    /// An error with this message.
+    pub fn new(message: impl Into<String>) -> Self {
+        CliError {
+            message: message.into(),
+        }
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for CliError {}
+
+macro_rules! from_error {
+    ($($t:ty),*) => {$(
+        impl From<$t> for CliError {
+            fn from(e: $t) -> Self {
+                CliError::new(e.to_string())
+            }
+        }
+    )*};
+}
+
+from_error!(
+    tofu_geometry::GeometryError,
+    tofu_persistence::PersistenceError,
+    tofu_optim::OptimError,
+    tofu_topo::TopoError,
+    tofu_fmaps::FmapError,
+    std::io::Error,
+    serde_json::Error
+);

@@ -1,0 +1,338 @@
+//! Reading and writing the plain files the command line exchanges: vertex functions and matrices
+//! (`.txt` or `.npy`), persistence diagrams (`.csv`), all written atomically.
+//!
+//! A `.txt` vector holds one value per line (blank lines and `#` comments are skipped); a `.txt`
+//! matrix holds one whitespace-separated row per line. A `.npy` file holds a 1-D vector or a 2-D
+//! matrix of any numeric dtype, C or Fortran order. Every writer writes to a temporary file beside the
+//! destination and renames it into place, so an error never leaves a half-written file.
+
+use crate::error::CliError;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use tofu_persistence::Diagram;
+
+/// A dense row-major matrix read from or written to a file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Matrix {
+    /// Number of rows.
+    pub rows: usize,
+    /// Number of columns.
+    pub cols: usize,
+    /// `rows * cols` values, row-major.
+    pub data: Vec<f64>,
+}
+
+fn ext(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase()
+}
+
+fn read_bytes(path: &Path) -> Result<Vec<u8>, CliError> {
+    std::fs::read(path).map_err(|e| CliError::new(format!("{}: {e}", path.display())))
+}
+
+/// Read a matrix from `.npy` (1-D arrays are a single column) or whitespace `.txt`.
+pub fn read_matrix(path: &Path) -> Result<Matrix, CliError> {
+    let bytes = read_bytes(path)?;
+    if ext(path) == "npy" {
+        return read_npy(&bytes, path);
+    }
+    let text = std::str::from_utf8(&bytes)
+        .map_err(|e| CliError::new(format!("{}: not UTF-8 text ({e})", path.display())))?;
+    let mut data = Vec::new();
+    let mut cols = None;
+    let mut rows = 0;
+    for (i, line) in text.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if line.is_empty() {
+            continue;
+        }
+        let before = data.len();
+        for tok in line.split(|c: char| c.is_whitespace() || c == ',') {
+            if tok.is_empty() {
+                continue;
+            }
+            let v: f64 = tok.parse().map_err(|_| {
+                CliError::new(format!(
+                    "{}: line {}: '{tok}' is not a number",
+                    path.display(),
+                    i + 1
+                ))
+            })?;
+            if !v.is_finite() {
+                return Err(CliError::new(format!(
+                    "{}: line {}: value '{tok}' is not finite",
+                    path.display(),
+                    i + 1
+                )));
+            }
+            data.push(v);
+        }
+        let c = data.len() - before;
+        match cols {
+            None => cols = Some(c),
+            Some(c0) if c0 != c => {
+                return Err(CliError::new(format!(
+                    "{}: line {}: {c} values where the first row has {c0}",
+                    path.display(),
+                    i + 1
+                )))
+            }
+            _ => {}
+        }
+        rows += 1;
+    }
+    Ok(Matrix {
+        rows,
+        cols: cols.unwrap_or(0),
+        data,
+    })
+}
+
+fn read_npy(bytes: &[u8], path: &Path) -> Result<Matrix, CliError> {
+    let bad = |m: String| CliError::new(format!("{}: {m}", path.display()));
+    let npy = npyz::NpyFile::new(bytes).map_err(|e| bad(format!("not a valid .npy file ({e})")))?;
+    let shape = npy.shape().to_vec();
+    let order = npy.order();
+    let (rows, cols) = match shape.as_slice() {
+        [n] => (*n as usize, 1usize),
+        [r, c] => (*r as usize, *c as usize),
+        s => {
+            return Err(bad(format!(
+                "expected a 1-D or 2-D array, found shape {s:?}"
+            )))
+        }
+    };
+    let total = rows
+        .checked_mul(cols)
+        .ok_or_else(|| bad("the declared shape overflows".into()))?;
+    if total.saturating_mul(1) > bytes.len() {
+        return Err(bad(format!(
+            "the header declares {total} values but the file has only {} bytes",
+            bytes.len()
+        )));
+    }
+    let dtype = npy.dtype();
+    let values: Vec<f64> = match dtype.descr().as_str() {
+        "<f8" | ">f8" | "=f8" | "|f8" => npy.into_vec::<f64>(),
+        "<f4" | ">f4" | "=f4" | "|f4" => npy
+            .into_vec::<f32>()
+            .map(|v| v.into_iter().map(f64::from).collect()),
+        d if d.contains('i') && d.ends_with('8') => npy
+            .into_vec::<i64>()
+            .map(|v| v.into_iter().map(|x| x as f64).collect()),
+        d if d.contains('i') && d.ends_with('4') => npy
+            .into_vec::<i32>()
+            .map(|v| v.into_iter().map(f64::from).collect()),
+        d if d.contains('u') && d.ends_with('8') => npy
+            .into_vec::<u64>()
+            .map(|v| v.into_iter().map(|x| x as f64).collect()),
+        d if d.contains('u') && d.ends_with('4') => npy
+            .into_vec::<u32>()
+            .map(|v| v.into_iter().map(f64::from).collect()),
+        d => return Err(bad(format!("unsupported dtype {d} (use float64)"))),
+    }
+    .map_err(|e| bad(format!("cannot read the array data ({e})")))?;
+    if values.len() != total {
+        return Err(bad(format!(
+            "expected {total} values, read {}",
+            values.len()
+        )));
+    }
+    if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+        return Err(bad(format!("value {i} is not finite ({})", values[i])));
+    }
+    let data = match order {
+        npyz::Order::C => values,
+        npyz::Order::Fortran => {
+            let mut d = vec![0.0; total];
+            for c in 0..cols {
+                for r in 0..rows {
+                    d[r * cols + c] = values[c * rows + r];
+                }
+            }
+            d
+        }
+    };
+    Ok(Matrix { rows, cols, data })
+}
+
+/// Read a vertex function: a `.txt` with one value per line or a 1-D (or `n x 1`) `.npy`.
+/// If `expected` is given, the number of values must match (it is the number of mesh vertices).
+pub fn read_vector(path: &Path, expected: Option<usize>) -> Result<Vec<f64>, CliError> {
+    let m = read_matrix(path)?;
+    if m.cols > 1 && m.rows > 1 {
+        return Err(CliError::new(format!(
+            "{}: expected one value per line, found a {} x {} matrix",
+            path.display(),
+            m.rows,
+            m.cols
+        )));
+    }
+    if let Some(n) = expected {
+        if m.data.len() != n {
+            return Err(CliError::new(format!(
+                "{}: {} values, but the mesh has {n} vertices",
+                path.display(),
+                m.data.len()
+            )));
+        }
+    }
+    Ok(m.data)
+}
+
+/// Write `bytes` to `path` atomically: a temporary file in the same directory, then a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        return Err(CliError::new(format!(
+            "{}: the directory {} does not exist",
+            path.display(),
+            dir.display()
+        )));
+    }
+    let name = path
+        .file_name()
+        .ok_or_else(|| CliError::new(format!("{}: not a file name", path.display())))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        CliError::new(format!("{}: cannot write ({e})", path.display()))
+    })
+}
+
+/// Encode a row-major `rows x cols` f64 matrix (a vector if `cols` is `None`) as `.npy` bytes.
+pub fn npy_bytes(data: &[f64], rows: usize, cols: Option<usize>) -> Vec<u8> {
+    use npyz::WriterBuilder;
+    let shape: Vec<u64> = match cols {
+        Some(c) => vec![rows as u64, c as u64],
+        None => vec![rows as u64],
+    };
+    let mut out = Vec::new();
+    {
+        let mut w = npyz::WriteOptions::new()
+            .default_dtype()
+            .shape(&shape)
+            .writer(&mut out)
+            .begin_nd()
+            .expect("writing to memory cannot fail");
+        w.extend(data.iter().copied())
+            .expect("writing to memory cannot fail");
+        w.finish().expect("writing to memory cannot fail");
+    }
+    out
+}
+
+/// Write a matrix (`cols = Some(c)`) or vector (`None`) to `.npy` or `.txt` (by extension).
+pub fn write_matrix(
+    path: &Path,
+    data: &[f64],
+    rows: usize,
+    cols: Option<usize>,
+) -> Result<(), CliError> {
+    if ext(path) == "npy" {
+        return write_atomic(path, &npy_bytes(data, rows, cols));
+    }
+    let c = cols.unwrap_or(1);
+    let mut s = String::with_capacity(data.len() * 24);
+    for r in 0..rows {
+        let row = &data[r * c..(r + 1) * c];
+        let line: Vec<String> = row.iter().map(|v| format!("{v:.17e}")).collect();
+        s.push_str(&line.join(" "));
+        s.push('\n');
+    }
+    write_atomic(path, s.as_bytes())
+}
+
+/// The CSV text of a diagram: header `birth,death,birth_vertex,death_vertex`, then one point per
+/// line in the diagram's order (most persistent first).
+pub fn diagram_csv(d: &Diagram) -> String {
+    let mut s = String::from("birth,death,birth_vertex,death_vertex\n");
+    for p in &d.points {
+        s.push_str(&format!(
+            "{},{},{},{}\n",
+            p.birth, p.death, p.birth_vertex, p.death_vertex
+        ));
+    }
+    s
+}
+
+/// Read a diagram from CSV: a header naming at least `birth` and `death` columns (any order, other
+/// columns ignored), or no header and the first two columns. A header alone is an empty diagram.
+/// `inf` and `-inf` are accepted as deaths.
+pub fn read_diagram_csv(path: &Path) -> Result<Vec<[f64; 2]>, CliError> {
+    let bytes = read_bytes(path)?;
+    let text = std::str::from_utf8(&bytes)
+        .map_err(|e| CliError::new(format!("{}: not UTF-8 text ({e})", path.display())))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .peekable();
+    let (mut bi, mut di) = (0usize, 1usize);
+    if let Some((_, first)) = lines.peek() {
+        let cells: Vec<&str> = first.split(',').map(str::trim).collect();
+        if cells.iter().any(|c| c.parse::<f64>().is_err()) {
+            let find = |name: &str| cells.iter().position(|c| c.eq_ignore_ascii_case(name));
+            match (find("birth"), find("death")) {
+                (Some(b), Some(d)) => {
+                    bi = b;
+                    di = d;
+                }
+                _ => {
+                    return Err(CliError::new(format!(
+                        "{}: line 1: the header must name 'birth' and 'death' columns",
+                        path.display()
+                    )))
+                }
+            }
+            lines.next();
+        }
+    }
+    let mut out = Vec::new();
+    for (i, line) in lines {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        let get = |j: usize| -> Result<f64, CliError> {
+            let c = cells.get(j).ok_or_else(|| {
+                CliError::new(format!(
+                    "{}: line {}: missing column {}",
+                    path.display(),
+                    i + 1,
+                    j + 1
+                ))
+            })?;
+            let v: f64 = c.parse().map_err(|_| {
+                CliError::new(format!(
+                    "{}: line {}: '{c}' is not a number",
+                    path.display(),
+                    i + 1
+                ))
+            })?;
+            if v.is_nan() {
+                return Err(CliError::new(format!(
+                    "{}: line {}: NaN in a diagram",
+                    path.display(),
+                    i + 1
+                )));
+            }
+            Ok(v)
+        };
+        out.push([get(bi)?, get(di)?]);
+    }
+    Ok(out)
+}

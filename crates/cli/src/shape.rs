@@ -1,0 +1,131 @@
+//! A mesh loaded for a command, with what commands derive from it: its edge graph, its eigenbasis and
+//! vertex functions given as files or as heat kernel signatures.
+
+use crate::error::CliError;
+use crate::files::read_vector;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use tofu_geometry::descriptors::{hks, Scaling};
+use tofu_geometry::eigen::{laplace_beltrami_basis, EigenOptions, Eigenbasis};
+use tofu_geometry::TriMesh;
+use tofu_persistence::Graph;
+
+/// Where a vertex function comes from.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FunctionSpec {
+    /// A `.txt` (one value per line) or `.npy` file.
+    File(PathBuf),
+    /// The heat kernel signature at time `t` of the shape scaled to unit area.
+    Hks(f64),
+}
+
+impl FunctionSpec {
+    /// Parse `hks:T` or a path.
+    pub fn parse(s: &str) -> Result<FunctionSpec, CliError> {
+        if let Some(t) = s.strip_prefix("hks:") {
+            return Ok(FunctionSpec::Hks(parse_time(t)?));
+        }
+        Ok(FunctionSpec::File(PathBuf::from(s)))
+    }
+
+    /// From the `--function FILE` / `--hks T` pair of options (exactly one must be given).
+    pub fn from_options(function: Option<PathBuf>, hks: Option<f64>) -> Result<Self, CliError> {
+        match (function, hks) {
+            (Some(f), None) => Ok(FunctionSpec::File(f)),
+            (None, Some(t)) => {
+                check_time(t)?;
+                Ok(FunctionSpec::Hks(t))
+            }
+            _ => Err(CliError::new(
+                "give exactly one of --function FILE or --hks T",
+            )),
+        }
+    }
+}
+
+fn check_time(t: f64) -> Result<f64, CliError> {
+    if t.is_finite() && t > 0.0 {
+        Ok(t)
+    } else {
+        Err(CliError::new(format!(
+            "HKS time must be a positive number, got {t}"
+        )))
+    }
+}
+
+fn parse_time(s: &str) -> Result<f64, CliError> {
+    let t: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| CliError::new(format!("'{s}' is not a number (HKS time)")))?;
+    check_time(t)
+}
+
+/// Parse a comma-separated list of positive times.
+pub fn parse_times(s: &str) -> Result<Vec<f64>, CliError> {
+    s.split(',').map(parse_time).collect()
+}
+
+/// A mesh with its edge graph and (lazily) its eigenbasis.
+pub struct Shape {
+    /// Where it was read from.
+    pub path: PathBuf,
+    /// The mesh.
+    pub mesh: TriMesh,
+    /// Its edge graph.
+    pub graph: Graph,
+    basis: Option<Eigenbasis>,
+}
+
+impl Shape {
+    /// Read a mesh (.off / .ply / .obj) and build its edge graph.
+    pub fn load(path: &Path) -> Result<Shape, CliError> {
+        let mesh = tofu_geometry::io::read_mesh(path)?;
+        Shape::from_mesh(path.to_path_buf(), mesh)
+    }
+
+    /// Wrap a mesh built in memory.
+    pub fn from_mesh(path: PathBuf, mesh: TriMesh) -> Result<Shape, CliError> {
+        let graph = Graph::from_edges(mesh.n_vertices(), &mesh.edges())?;
+        Ok(Shape {
+            path,
+            mesh,
+            graph,
+            basis: None,
+        })
+    }
+
+    /// Number of vertices.
+    pub fn n(&self) -> usize {
+        self.mesh.n_vertices()
+    }
+
+    /// The first `k` eigenpairs, computed once (a larger earlier request is truncated).
+    pub fn basis(&mut self, k: usize) -> Result<&Eigenbasis, CliError> {
+        let have = self.basis.as_ref().map_or(0, |b| b.k());
+        if have < k {
+            let start = Instant::now();
+            let b = laplace_beltrami_basis(&self.mesh, k, &EigenOptions::default())?;
+            eprintln!(
+                "  basis: {k} eigenpairs of {} ({} vertices) in {:.2} s",
+                self.path.display(),
+                self.n(),
+                start.elapsed().as_secs_f64()
+            );
+            self.basis = Some(b);
+        }
+        Ok(self.basis.as_ref().expect("computed above"))
+    }
+
+    /// The vertex function `spec` (HKS computed with `hks_k` eigenpairs).
+    pub fn function(&mut self, spec: &FunctionSpec, hks_k: usize) -> Result<Vec<f64>, CliError> {
+        match spec {
+            FunctionSpec::File(p) => read_vector(p, Some(self.n())),
+            FunctionSpec::Hks(t) => {
+                let basis = self.basis(hks_k)?;
+                let m = hks(basis, &[*t], Scaling::UnitArea)?;
+                Ok(m.col(0).iter().copied().collect())
+            }
+        }
+    }
+}

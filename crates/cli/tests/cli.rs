@@ -1,0 +1,338 @@
+//! The `tofu` binary end to end: outputs on procedural meshes, and bad input giving one clear line,
+//! a non-zero exit code and no output file.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use tofu_geometry::shapes::bumpy_sphere;
+
+fn tofu(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tofu"))
+        .args(args)
+        .output()
+        .expect("the tofu binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn write_mesh(dir: &Path, name: &str, seed: u64) -> PathBuf {
+    let p = dir.join(name);
+    tofu_geometry::io::write_off(&p, &bumpy_sphere(3, 4, seed)).unwrap();
+    p
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn info_reports_a_closed_sphere() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write_mesh(dir.path(), "a.off", 1);
+    let o = tofu(&["info", s(&m), "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["euler_characteristic"], 2);
+    assert_eq!(v["n_components"], 1);
+    assert_eq!(v["n_boundary_edges"], 0);
+}
+
+#[test]
+fn persistence_csv_and_distance_to_itself() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write_mesh(dir.path(), "a.off", 2);
+    let d = dir.path().join("d.csv");
+    let o = tofu(&["persistence", s(&m), "--hks", "0.01", "-o", s(&d)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&d).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("birth,death,birth_vertex,death_vertex"));
+    let pts: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    assert!(pts.len() >= 2, "a bumpy sphere has several maxima");
+    // Most persistent first.
+    for w in pts.windows(2) {
+        assert!(w[0][0] - w[0][1] >= w[1][0] - w[1][1]);
+    }
+    let o = tofu(&["distance", s(&d), s(&d)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o).trim(), "distance: 0");
+    let matching = dir.path().join("m.csv");
+    let o = tofu(&[
+        "distance",
+        s(&d),
+        s(&d),
+        "--wasserstein",
+        "2",
+        "--matching",
+        s(&matching),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o).trim(), "distance: 0");
+    assert!(std::fs::read_to_string(&matching)
+        .unwrap()
+        .starts_with("a,b,cost"));
+}
+
+#[test]
+fn distance_of_hand_written_diagrams() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a.csv");
+    let b = dir.path().join("b.csv");
+    std::fs::write(&a, "birth,death\n1.0,0.0\n").unwrap();
+    std::fs::write(&b, "birth,death\n").unwrap();
+    // The point (1, 0) is 0.5 from the diagonal in L-infinity.
+    let o = tofu(&["distance", s(&a), s(&b)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(stdout(&o).trim(), "distance: 0.5");
+    // ... and 1/sqrt(2) in L2 for W1.
+    let o = tofu(&[
+        "distance",
+        s(&a),
+        s(&b),
+        "--wasserstein",
+        "1",
+        "--ground",
+        "2",
+    ]);
+    let v: f64 = stdout(&o)
+        .trim()
+        .trim_start_matches("distance: ")
+        .parse()
+        .unwrap();
+    assert!((v - 0.5f64.sqrt()).abs() < 1e-12);
+}
+
+#[test]
+fn simplify_and_align_write_functions() {
+    let dir = tempfile::tempdir().unwrap();
+    let m1 = write_mesh(dir.path(), "a.off", 3);
+    let m2 = write_mesh(dir.path(), "b.off", 4);
+    let out = dir.path().join("simple.txt");
+    let o = tofu(&[
+        "simplify",
+        s(&m1),
+        "--hks",
+        "0.01",
+        "-k",
+        "30",
+        "-o",
+        s(&out),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("L-BFGS"));
+    let values = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(values.lines().count(), bumpy_sphere(3, 4, 3).n_vertices());
+    let out2 = dir.path().join("aligned.npy");
+    let o = tofu(&[
+        "align",
+        s(&m1),
+        "hks:0.01",
+        s(&m2),
+        "hks:0.01",
+        "-k",
+        "30",
+        "-o",
+        s(&out2),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("bottleneck distance to the target"));
+    assert!(out2.exists());
+}
+
+#[test]
+fn basis_and_descriptor_write_npy() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write_mesh(dir.path(), "a.off", 5);
+    let b = dir.path().join("basis.npy");
+    let e = dir.path().join("evals.txt");
+    let o = tofu(&[
+        "basis",
+        s(&m),
+        "-k",
+        "12",
+        "-o",
+        s(&b),
+        "--eigenvalues",
+        s(&e),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&e).unwrap().lines().count(), 12);
+    let h = dir.path().join("hks.npy");
+    let o = tofu(&[
+        "descriptor",
+        s(&m),
+        "--hks",
+        "0.01,0.1",
+        "-k",
+        "20",
+        "-o",
+        s(&h),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let w = dir.path().join("wks.txt");
+    let o = tofu(&["descriptor", s(&m), "--wks", "5", "-k", "20", "-o", s(&w)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let first = std::fs::read_to_string(&w).unwrap();
+    assert_eq!(first.lines().next().unwrap().split_whitespace().count(), 5);
+}
+
+/// Every bad input: exit code non-zero, one line starting with `error:` that names the culprit, and
+/// no output file left behind.
+#[test]
+fn bad_input_fails_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write_mesh(dir.path(), "a.off", 6);
+    let bad_mesh = dir.path().join("bad.off");
+    std::fs::write(&bad_mesh, "OFF\n3 1 0\n0 0 0\n1 0 0\n").unwrap();
+    let short_fn = dir.path().join("short.txt");
+    std::fs::write(&short_fn, "1\n2\n3\n").unwrap();
+    let nan_fn = dir.path().join("nan.txt");
+    let n = bumpy_sphere(3, 4, 6).n_vertices();
+    let mut text: String = (0..n).map(|i| format!("{i}\n")).collect();
+    text = text.replacen("7\n", "nan\n", 1);
+    std::fs::write(&nan_fn, text).unwrap();
+    let bad_diagram = dir.path().join("bad.csv");
+    std::fs::write(&bad_diagram, "birth,death\n1.0,zero\n").unwrap();
+    let good_diagram = dir.path().join("good.csv");
+    std::fs::write(&good_diagram, "birth,death\n1.0,0.0\n").unwrap();
+    let out = dir.path().join("out.csv");
+    let match_dir = dir.path().join("m");
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["persistence", s(&bad_mesh), "--hks", "0.01", "-o", s(&out)],
+            "bad.off",
+        ),
+        (
+            vec!["persistence", "missing.off", "--hks", "0.01", "-o", s(&out)],
+            "missing.off",
+        ),
+        (
+            vec![
+                "persistence",
+                s(&m),
+                "--function",
+                s(&short_fn),
+                "-o",
+                s(&out),
+            ],
+            "short.txt",
+        ),
+        (
+            vec![
+                "persistence",
+                s(&m),
+                "--function",
+                s(&nan_fn),
+                "-o",
+                s(&out),
+            ],
+            "nan.txt",
+        ),
+        (
+            vec!["persistence", s(&m), "--hks", "0", "-o", s(&out)],
+            "HKS time",
+        ),
+        (
+            vec![
+                "distance",
+                s(&bad_diagram),
+                s(&bad_diagram),
+                "--matching",
+                s(&out),
+            ],
+            "line 2",
+        ),
+        (
+            vec![
+                "distance",
+                s(&bad_diagram),
+                s(&bad_diagram),
+                "--wasserstein",
+                "2",
+            ],
+            "bad.csv",
+        ),
+        (
+            vec![
+                "distance",
+                s(&good_diagram),
+                s(&good_diagram),
+                "--wasserstein",
+                "0.5",
+                "--matching",
+                s(&out),
+            ],
+            "order",
+        ),
+        (
+            vec![
+                "distance",
+                s(&good_diagram),
+                s(&good_diagram),
+                "--wasserstein",
+                "2",
+                "--ground",
+                "x",
+            ],
+            "--ground",
+        ),
+        (vec!["info", "mesh.stl"], "mesh.stl"),
+        (
+            vec![
+                "align",
+                s(&m),
+                "hks:0.01",
+                s(&bad_mesh),
+                "hks:0.01",
+                "-o",
+                s(&out),
+            ],
+            "bad.off",
+        ),
+        (
+            vec!["eval", s(&m), s(&m), "--map", s(&short_fn)],
+            "short.txt",
+        ),
+        (
+            vec!["match", s(&m), s(&bad_mesh), "-o", s(&match_dir)],
+            "bad.off",
+        ),
+        (
+            vec![
+                "simplify",
+                s(&m),
+                "--hks",
+                "0.01",
+                "-k",
+                "100000",
+                "-o",
+                s(&out),
+            ],
+            "k",
+        ),
+        (vec!["basis", s(&m), "-k", "0", "-o", s(&out)], "k"),
+    ];
+    for (args, needle) in cases {
+        let o = tofu(&args);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        let err = stderr(&o);
+        let last = err.lines().last().unwrap_or("");
+        assert!(last.starts_with("error: "), "{args:?}: stderr {err:?}");
+        assert!(
+            last.contains(needle),
+            "{args:?}: '{last}' does not mention '{needle}'"
+        );
+        assert!(!out.exists(), "{args:?} left {out:?} behind");
+        assert!(
+            !match_dir.join("p2p_21.txt").exists(),
+            "{args:?} wrote a map"
+        );
+    }
+}
