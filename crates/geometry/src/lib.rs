@@ -2,7 +2,8 @@
 //!
 //! Triangle meshes and what the rest of tofu needs to know about them: reading and writing OFF / PLY /
 //! OBJ, validation, areas and the edge graph, the cotangent Laplacian with lumped mass, its smallest
-//! generalized eigenpairs (the Laplace-Beltrami basis), spectral descriptors (HKS, WKS), and procedural
+//! generalized eigenpairs (the Laplace-Beltrami basis), spectral descriptors (HKS, WKS), heat-method
+//! geodesic distances with farthest-point sampling and Voronoi regions, and procedural
 //! shapes for tests and demos.
 //!
 //! Conventions: indices are 0-based; the basis is mass-orthonormal (`Phi^T A Phi = I`), eigenvalues
@@ -12,6 +13,7 @@
 pub mod descriptors;
 pub mod eigen;
 pub mod error;
+pub mod geodesic;
 pub mod io;
 pub mod laplacian;
 pub mod mesh;
