@@ -30,7 +30,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--mesh", default="/work/shared/data/faust/tr_reg_000.ply")
+    ap.add_argument("--mesh", default=os.path.join(os.environ.get("TOFU_DATA", os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "shared", "data")), "faust", "tr_reg_000.ply"))
     ap.add_argument("--k", default="100")
     ap.add_argument("--subdivide", type=int, default=0)
     ap.add_argument("--shift", type=float, default=-0.01)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Heat-method geodesic distances: tofu vs potpourri3d (geometry-central) on a FAUST mesh.
 
-Input: /work/shared/data/faust/tr_reg_000.ply (6890 vertices, 13776 faces), read by both sides
+Input: $TOFU_DATA/faust/tr_reg_000.ply (default ../shared/data) (6890 vertices, 13776 faces), read by both sides
 (tofu_geometry::io::read_mesh in Rust, potpourri3d.read_mesh here; the vertex arrays are checked to be
 identical).
 
@@ -41,7 +41,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FAUST = "/work/shared/data/faust/tr_reg_000.ply"
+FAUST = os.path.join(os.environ.get("TOFU_DATA", os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "shared", "data")), "faust", "tr_reg_000.ply")
 N_COMPARE = 20
 REPS = 5
 

@@ -2,7 +2,7 @@
 """0-dimensional super-level persistence: tofu vs gudhi lower-star persistence.
 
 Inputs (built here, written as .npy for the Rust example):
-  (a) the FAUST mesh /work/shared/data/faust/tr_reg_000.ply (6890 vertices), f = a sum of Gaussian bumps
+  (a) the FAUST mesh $TOFU_DATA/faust/tr_reg_000.ply (default ../shared/data) (6890 vertices), f = a sum of Gaussian bumps
       of the Euclidean distance to 8 random vertices plus 1e-4 noise (many small noise maxima);
   (b) a 1000 x 1000 triangulated grid (1M vertices, 2 triangles per cell with one diagonal),
       f = a sum of sinusoids plus 1e-4 noise.
@@ -36,7 +36,7 @@ import numpy as np
 import gudhi
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FAUST = "/work/shared/data/faust/tr_reg_000.ply"
+FAUST = os.path.join(os.environ.get("TOFU_DATA", os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "shared", "data")), "faust", "tr_reg_000.ply")
 REPS = 11
 GUDHI_REPS = 3
 

@@ -3,6 +3,9 @@
 
 #![allow(clippy::needless_range_loop)] // dense textbook loops read best with indices
 
+mod shared;
+use shared::shared_data;
+
 use proptest::prelude::*;
 use std::collections::BinaryHeap;
 use std::f64::consts::PI;
@@ -433,9 +436,9 @@ proptest! {
 /// extremes are the heat method's own error where the mesh is much finer or coarser than its mean
 /// edge length (which sets t); potpourri3d gives the same values to 0.4% (`bench/geodesic.py`).
 #[test]
-#[ignore = "reads /work/shared/data/faust/tr_reg_000.ply"]
+#[ignore = "reads ../shared/data/faust/tr_reg_000.ply"]
 fn faust_distances_are_consistent() {
-    let path = std::path::Path::new("/work/shared/data/faust/tr_reg_000.ply");
+    let path = &shared_data("faust/tr_reg_000.ply");
     if !path.exists() {
         eprintln!("{} is absent: nothing checked", path.display());
         return;

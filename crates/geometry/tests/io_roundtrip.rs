@@ -2,6 +2,9 @@
 //! accept (both PLY endiannesses, every scalar type, extra properties and elements, polygons, OBJ
 //! reference forms, OFF variants), atomic writes, and the FAUST file when it is present.
 
+mod shared;
+use shared::shared_data;
+
 use std::path::{Path, PathBuf};
 use tofu_geometry::io::{
     read_mesh, read_obj, read_off, read_ply, write_obj, write_off, write_ply, PlyFormat,
@@ -436,7 +439,7 @@ f -4 -3 -2 -1\ncstype bezier\n";
 
 #[test]
 fn faust_file_reads_fast_and_round_trips() {
-    let path = Path::new("/work/shared/data/faust/tr_reg_000.ply");
+    let path = &shared_data("faust/tr_reg_000.ply");
     if !path.exists() {
         eprintln!("FAUST file {} absent: skipping", path.display());
         return;
@@ -477,7 +480,7 @@ fn faust_file_reads_fast_and_round_trips() {
 
 #[test]
 fn faust_5k_off_reads() {
-    let path = Path::new("/work/shared/data/faust_5k/tr_reg_000.off");
+    let path = &shared_data("faust_5k/tr_reg_000.off");
     if !path.exists() {
         eprintln!("FAUST 5k file {} absent: skipping", path.display());
         return;

@@ -1,6 +1,9 @@
 //! Hand-built meshes with each kind of finding, clean closed meshes with none, and the counts
 //! (Euler characteristic, boundary edges and loops, components) of known surfaces.
 
+mod shared;
+use shared::shared_data;
+
 use tofu_geometry::validate::{connected_components, validate, Finding, MAX_EXAMPLES};
 use tofu_geometry::TriMesh;
 
@@ -333,7 +336,7 @@ fn every_finding_displays_on_one_line_and_the_report_serialises() {
 
 #[test]
 fn faust_scan_is_a_closed_connected_surface_when_present() {
-    let path = std::path::Path::new("/work/shared/data/faust/tr_reg_000.ply");
+    let path = &shared_data("faust/tr_reg_000.ply");
     if !path.exists() {
         eprintln!("FAUST file {} absent: skipping", path.display());
         return;
