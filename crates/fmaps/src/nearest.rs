@@ -30,7 +30,8 @@
 //! Dense: `2 n m (k + 1)` flops in the products (`n` points, `m` queries) plus `O(n m)` comparisons
 //! (vectorised column minima) and `O(c m k)` for the `c` candidates per query; memory `O((n + m) k)`
 //! plus one `POINT_TILE x QUERY_TILE` buffer per thread. Measured on FAUST (6890 x 6890, `k = 50`,
-//! 2 cores of a loaded machine): about 0.2 s, 20-25 GFLOP/s of products. Pruned: see
+//! 2 cores, AVX-512 at 2.6 GHz, i.e. a peak of about 166 GFLOP/s, shared with other jobs): 0.07-0.17
+//! s, 28-71 GFLOP/s of products (17-43% of peak) depending on the load. Pruned: see
 //! [`nearest_rows_pruned`].
 //!
 //! # Why hand-written
@@ -345,7 +346,7 @@ pub fn nearest_rows(
 }
 
 /// Target number of points per cluster of [`nearest_rows_pruned`].
-pub const CLUSTER_SIZE: usize = 12;
+pub const CLUSTER_SIZE: usize = 24;
 
 /// Exact nearest neighbours with cluster pruning, for point sets of low intrinsic dimension (the
 /// spectral embeddings of a surface): same output and guarantee as [`nearest_rows`].

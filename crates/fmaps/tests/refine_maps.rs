@@ -161,3 +161,25 @@ fn rejects_bad_input() {
     nan[(0, 0)] = f64::NAN;
     assert!(zoomout_refine(nan.as_ref(), &b1, &b2, &ZoomOutOptions::from_to(4, 5)).is_err());
 }
+
+/// Above `PRUNE_MIN_POINTS` vertices ZoomOut reuses one grouping of shape 1 for every search; it
+/// must still equal the naive loop over the public conversions (each grouping its own points).
+#[test]
+fn zoomout_with_shared_clusters_equals_naive_loop() {
+    let b1 = synthetic_basis(2600, 14, 21);
+    let b2 = synthetic_basis(2500, 14, 22);
+    assert!(b1.n() >= tofu_fmaps::convert::PRUNE_MIN_POINTS);
+    let c_true = fmap_12_from_p2p_21(&(0..2500).collect::<Vec<_>>(), &b1, &b2, 6, 6).unwrap();
+    let c0 = noisy(&c_true, 0.2, 23);
+    let out = zoomout_refine(c0.as_ref(), &b1, &b2, &ZoomOutOptions::from_to(6, 12)).unwrap();
+    let mut c = c0.clone();
+    for _ in 0..6 {
+        let p2p = p2p_21_from_fmap_12(c.as_ref(), &b1, &b2).unwrap();
+        c = fmap_12_from_p2p_21(&p2p, &b1, &b2, c.ncols() + 1, c.nrows() + 1).unwrap();
+    }
+    assert_eq!(out.fmap_12, c);
+    assert_eq!(
+        out.p2p_21,
+        p2p_21_from_fmap_12(c.as_ref(), &b1, &b2).unwrap()
+    );
+}
