@@ -14,6 +14,22 @@
 //!   function on another shape, with no correspondence between the shapes.
 //!
 //! Everything here is independent of files and of the command line.
+//!
+//! ```
+//! use tofu_geometry::{shapes::bumpy_sphere, eigen::{laplace_beltrami_basis, EigenOptions}};
+//! use tofu_geometry::descriptors::{hks, Scaling};
+//! use tofu_persistence::{Graph, filtration::{persistence, PersistenceOptions}};
+//! use tofu_topo::simplify::{simplify, SimplifyOptions};
+//!
+//! let mesh = bumpy_sphere(3, 4, 1); // or tofu_geometry::io::read_mesh(path)?
+//! let graph = Graph::from_edges(mesh.n_vertices(), &mesh.edges())?;
+//! let basis = laplace_beltrami_basis(&mesh, 60, &EigenOptions::default())?;
+//! let f: Vec<f64> = hks(&basis, &[0.01], Scaling::UnitArea)?.col(0).iter().copied().collect();
+//! let diagram = persistence(&graph, &f, PersistenceOptions::default())?; // with birth/death vertices
+//! let r = simplify(&graph, &basis, &f, &SimplifyOptions::default(), |_| true)?;
+//! assert!(diagram.len() >= 1 && r.report.energy <= r.report.initial_energy);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![deny(missing_docs)]
 
 pub mod align;
