@@ -1,6 +1,6 @@
 //! Benchmark of the exact diagram distances (driven by `bench/distance.py`).
 //!
-//! Usage: `bench_distance A.npy B.npy [REPETITIONS]`. Reads two diagrams (n x 2 and m x 2, float64,
+//! Usage: `bench_distance A.npy B.npy [REPETITIONS] [--bottleneck-only]`. Reads two diagrams (n x 2 and m x 2, float64,
 //! C order, rows `[birth, death]`) and prints one JSON object with, for each distance, the median
 //! wall-clock time in seconds over the repetitions (input already in memory) and its value:
 //!
@@ -63,6 +63,16 @@ fn main() -> Result<(), Box<dyn Error>> {
     }
     let (tb, rb) = time_it(reps, || bottleneck(&a, &b));
     let rb = rb?;
+    if args.iter().any(|x| x == "--bottleneck-only") {
+        println!(
+            "{{\"n_a\": {}, \"n_b\": {}, \"reps\": {reps}, \
+             \"bottleneck\": {{\"time_s\": {tb:e}, \"value\": {:e}}}}}",
+            a.len(),
+            b.len(),
+            rb.distance
+        );
+        return Ok(());
+    }
     let (t2, r2) = time_it(reps, || wasserstein(&a, &b, 2.0, 2.0));
     let r2 = r2?;
     let (t1, r1) = time_it(reps, || wasserstein(&a, &b, 1.0, f64::INFINITY));
