@@ -1,9 +1,12 @@
 //! The descriptors the functional-map solve matches: wave kernel signatures plus wave kernel maps of
-//! landmarks (Nogneng & Ovsjanikov 2017; the paper's section 7.4 uses 20 energies and one landmark).
+//! landmarks (Nogneng & Ovsjanikov 2017; the paper's section 7.4 uses 20 energies and one landmark),
+//! on pyFM's energy grid by default so that maps can be compared with pyFM's.
 
 use crate::FmapError;
 use faer::Mat;
-use tofu_geometry::descriptors::{normalize_columns, wave_kernel_map, wks};
+use tofu_geometry::descriptors::{
+    normalize_columns, wave_kernel_map_on_grid, wks_on_grid, WksGrid,
+};
 use tofu_geometry::eigen::Eigenbasis;
 
 /// Options of [`matching_descriptors`].
@@ -15,6 +18,9 @@ pub struct DescriptorOptions {
     pub n_energies: usize,
     /// WKS bandwidth factor `w` in `sigma = w (e_max - e_min) / n_energies` (default 7).
     pub sigma_factor: f64,
+    /// Energies shrunk by `2 sigma` at both ends, as pyFM's `auto_WKS` (default `true`; see
+    /// [`WksGrid`]), or spread over the whole log-spectrum.
+    pub shrink: bool,
 }
 
 impl Default for DescriptorOptions {
@@ -23,6 +29,7 @@ impl Default for DescriptorOptions {
             k: 50,
             n_energies: 20,
             sigma_factor: 7.0,
+            shrink: true,
         }
     }
 }
@@ -48,7 +55,12 @@ pub fn matching_descriptors(
         )));
     }
     let b = basis.truncated(options.k)?;
-    let mut blocks = vec![wks(&b, options.n_energies, options.sigma_factor)?];
+    let grid = if options.shrink {
+        WksGrid::shrunk(&b, options.n_energies, options.sigma_factor)?
+    } else {
+        WksGrid::full(&b, options.n_energies, options.sigma_factor)?
+    };
+    let mut blocks = vec![wks_on_grid(&b, &grid)];
     for &l in landmarks {
         if l >= b.n() {
             return Err(FmapError::InvalidArgument(format!(
@@ -56,12 +68,7 @@ pub fn matching_descriptors(
                 b.n()
             )));
         }
-        blocks.push(wave_kernel_map(
-            &b,
-            l,
-            options.n_energies,
-            options.sigma_factor,
-        )?);
+        blocks.push(wave_kernel_map_on_grid(&b, l, &grid)?);
     }
     let n = b.n();
     let cols: usize = blocks.iter().map(|m| m.ncols()).sum();

@@ -133,37 +133,110 @@ pub fn hks_log_times(basis: &Eigenbasis, count: usize) -> Result<Vec<f64>, Geome
         .collect())
 }
 
-/// The WKS energy grid: `(energies, sigma, first nonzero index)`.
-fn wks_energies(
-    basis: &Eigenbasis,
-    n_energies: usize,
-    sigma_factor: f64,
-) -> Result<(Vec<f64>, f64, usize), GeometryError> {
-    if n_energies == 0 {
-        return Err(invalid("wks: n_energies must be >= 1".into()));
+/// The energies and bandwidth of a wave kernel signature.
+///
+/// With `e_min = log lambda_1`, `e_max = log lambda_{k-1}` (over the nonzero eigenvalues) and
+/// `sigma = sigma_factor (e_max - e_min) / n_energies`, the grid is `n_energies` values linearly
+/// spaced from `lo` to `hi`, where
+/// * [`WksGrid::full`]: `lo = e_min`, `hi = e_max` (one energy: the midpoint);
+/// * [`WksGrid::shrunk`]: `lo = e_min + 2 sigma`, `hi = e_max - 2 sigma`, the grid of Aubry et al.'s
+///   code and of pyFM's `auto_WKS`. With `sigma_factor = 7` and 20 energies, `4 sigma` exceeds the
+///   range, so the bounds cross and the grid runs *downwards* over the middle 40% of the
+///   log-spectrum — pyFM does exactly this, and its descriptors (and maps) are matched that way.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WksGrid {
+    /// The energies `e`.
+    pub energies: Vec<f64>,
+    /// The Gaussian bandwidth `sigma`.
+    pub sigma: f64,
+    first: usize,
+}
+
+impl WksGrid {
+    /// The grid over the whole log-spectrum.
+    ///
+    /// # Errors
+    /// [`GeometryError::InvalidArgument`] if `n_energies == 0`, `sigma_factor` is not positive and
+    /// finite, or the basis has fewer than two distinct nonzero eigenvalues.
+    pub fn full(
+        basis: &Eigenbasis,
+        n_energies: usize,
+        sigma_factor: f64,
+    ) -> Result<Self, GeometryError> {
+        Self::new(basis, n_energies, sigma_factor, false)
     }
-    if !(sigma_factor > 0.0 && sigma_factor.is_finite()) {
-        return Err(invalid(format!(
-            "wks: sigma_factor must be positive and finite, got {sigma_factor}"
-        )));
+
+    /// The grid shrunk by `2 sigma` at each end (see the type's docs).
+    ///
+    /// # Errors
+    /// As [`WksGrid::full`].
+    pub fn shrunk(
+        basis: &Eigenbasis,
+        n_energies: usize,
+        sigma_factor: f64,
+    ) -> Result<Self, GeometryError> {
+        Self::new(basis, n_energies, sigma_factor, true)
     }
-    let first = first_nonzero(basis)?;
-    let e_min = basis.eigenvalues[first].ln();
-    let e_max = basis.eigenvalues.last().expect("k >= 1").ln();
-    if !(e_max > e_min) {
-        return Err(invalid("wks: need two distinct nonzero eigenvalues".into()));
-    }
-    let sigma = sigma_factor * (e_max - e_min) / n_energies as f64;
-    let energies = (0..n_energies)
-        .map(|i| {
-            if n_energies == 1 {
-                0.5 * (e_min + e_max)
-            } else {
-                e_min + (e_max - e_min) * i as f64 / (n_energies - 1) as f64
-            }
+
+    fn new(
+        basis: &Eigenbasis,
+        n_energies: usize,
+        sigma_factor: f64,
+        shrink: bool,
+    ) -> Result<Self, GeometryError> {
+        if n_energies == 0 {
+            return Err(invalid("wks: n_energies must be >= 1".into()));
+        }
+        if !(sigma_factor > 0.0 && sigma_factor.is_finite()) {
+            return Err(invalid(format!(
+                "wks: sigma_factor must be positive and finite, got {sigma_factor}"
+            )));
+        }
+        let first = first_nonzero(basis)?;
+        let e_min = basis.eigenvalues[first].ln();
+        let e_max = basis.eigenvalues.last().expect("k >= 1").ln();
+        if !(e_max > e_min) {
+            return Err(invalid("wks: need two distinct nonzero eigenvalues".into()));
+        }
+        let sigma = sigma_factor * (e_max - e_min) / n_energies as f64;
+        let (lo, hi) = if shrink {
+            (e_min + 2.0 * sigma, e_max - 2.0 * sigma)
+        } else {
+            (e_min, e_max)
+        };
+        let energies = (0..n_energies)
+            .map(|i| {
+                if n_energies == 1 {
+                    0.5 * (lo + hi)
+                } else {
+                    lo + (hi - lo) * i as f64 / (n_energies - 1) as f64
+                }
+            })
+            .collect();
+        Ok(WksGrid {
+            energies,
+            sigma,
+            first,
         })
-        .collect();
-    Ok((energies, sigma, first))
+    }
+}
+
+/// The WKS on a given grid (see [`WksGrid`]), `n x grid.energies.len()`. Cost `O(n k E)`.
+pub fn wks_on_grid(basis: &Eigenbasis, grid: &WksGrid) -> Mat<f64> {
+    let w = wks_weights(basis, &grid.energies, grid.sigma, grid.first);
+    kernel_signature(basis, &w, 1.0)
+}
+
+/// The wave kernel map of `landmark` on a given grid (see [`WksGrid`] and [`wave_kernel_map`]).
+///
+/// # Errors
+/// [`GeometryError::InvalidArgument`] if `landmark >= n`.
+pub fn wave_kernel_map_on_grid(
+    basis: &Eigenbasis,
+    landmark: usize,
+    grid: &WksGrid,
+) -> Result<Mat<f64>, GeometryError> {
+    wave_kernel_map_weights(basis, landmark, &grid.energies, grid.sigma, grid.first)
 }
 
 /// Normalised Gaussian weights `C_e exp(-(e - log lambda_i)^2 / (2 sigma^2))` over the nonzero
@@ -208,9 +281,10 @@ pub fn wks(
     n_energies: usize,
     sigma_factor: f64,
 ) -> Result<Mat<f64>, GeometryError> {
-    let (energies, sigma, first) = wks_energies(basis, n_energies, sigma_factor)?;
-    let w = wks_weights(basis, &energies, sigma, first);
-    Ok(kernel_signature(basis, &w, 1.0))
+    Ok(wks_on_grid(
+        basis,
+        &WksGrid::full(basis, n_energies, sigma_factor)?,
+    ))
 }
 
 /// The wave kernel map of vertex `landmark`: `WKM(x, e) = C_e sum_{i >= 1} phi_i(x) phi_i(l)
@@ -225,14 +299,24 @@ pub fn wave_kernel_map(
     n_energies: usize,
     sigma_factor: f64,
 ) -> Result<Mat<f64>, GeometryError> {
+    let grid = WksGrid::full(basis, n_energies, sigma_factor)?;
+    wave_kernel_map_on_grid(basis, landmark, &grid)
+}
+
+fn wave_kernel_map_weights(
+    basis: &Eigenbasis,
+    landmark: usize,
+    energies: &[f64],
+    sigma: f64,
+    first: usize,
+) -> Result<Mat<f64>, GeometryError> {
     if landmark >= basis.n() {
         return Err(invalid(format!(
             "wave_kernel_map: landmark {landmark} is not a vertex (n = {})",
             basis.n()
         )));
     }
-    let (energies, sigma, first) = wks_energies(basis, n_energies, sigma_factor)?;
-    let w = wks_weights(basis, &energies, sigma, first);
+    let w = wks_weights(basis, energies, sigma, first);
     let phi = basis.vectors.as_ref();
     let at_l: Vec<f64> = (0..basis.k()).map(|i| phi[(landmark, i)]).collect();
     let n = basis.n();

@@ -167,3 +167,35 @@ fn normalised_columns_have_unit_mass_norm() {
         assert!((nrm - 1.0).abs() < 1e-12);
     }
 }
+
+#[test]
+fn wks_grids_full_and_shrunk() {
+    use tofu_geometry::descriptors::{
+        wave_kernel_map, wave_kernel_map_on_grid, wks, wks_on_grid, WksGrid,
+    };
+    let mesh = tofu_geometry::shapes::bumpy_sphere(2, 3, 5);
+    let basis =
+        tofu_geometry::eigen::laplace_beltrami_basis(&mesh, 30, &Default::default()).unwrap();
+    let full = WksGrid::full(&basis, 20, 7.0).unwrap();
+    let shrunk = WksGrid::shrunk(&basis, 20, 7.0).unwrap();
+    let (e_min, e_max) = (basis.eigenvalues[1].ln(), basis.eigenvalues[29].ln());
+    let sigma = 7.0 * (e_max - e_min) / 20.0;
+    assert!((full.sigma - sigma).abs() < 1e-12 && (shrunk.sigma - sigma).abs() < 1e-12);
+    assert!((full.energies[0] - e_min).abs() < 1e-12 && (full.energies[19] - e_max).abs() < 1e-12);
+    // pyFM's auto_WKS: bounds moved in by 2 sigma each; with w = 7 and 20 energies they cross.
+    assert!((shrunk.energies[0] - (e_min + 2.0 * sigma)).abs() < 1e-12);
+    assert!((shrunk.energies[19] - (e_max - 2.0 * sigma)).abs() < 1e-12);
+    assert!(shrunk.energies[0] > shrunk.energies[19]);
+    // The grid functions agree with the fixed-grid ones.
+    let a = wks(&basis, 20, 7.0).unwrap();
+    let b = wks_on_grid(&basis, &full);
+    let c = wave_kernel_map(&basis, 4, 20, 7.0).unwrap();
+    let d = wave_kernel_map_on_grid(&basis, 4, &full).unwrap();
+    for i in 0..a.nrows() {
+        for j in 0..a.ncols() {
+            assert_eq!(a[(i, j)], b[(i, j)]);
+            assert_eq!(c[(i, j)], d[(i, j)]);
+        }
+    }
+    assert!(wave_kernel_map_on_grid(&basis, mesh.n_vertices(), &full).is_err());
+}

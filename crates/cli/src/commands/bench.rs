@@ -62,6 +62,12 @@ pub struct Args {
     /// Final size of ZoomOut.
     #[arg(long, default_value_t = 100)]
     zoomout_to: usize,
+    /// Number of eigenpairs the descriptors are computed from.
+    #[arg(long, default_value_t = 50)]
+    descriptor_k: usize,
+    /// Spread the WKS energies over the whole log-spectrum instead of pyFM's shrunk grid.
+    #[arg(long)]
+    full_wks: bool,
     /// Use only the first N pairs of the file.
     #[arg(long)]
     limit: Option<usize>,
@@ -293,6 +299,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let options = PipelineOptions {
         k: args.k,
         zoomout_to: args.zoomout_to.max(args.k),
+        descriptors: tofu_fmaps::descriptors::DescriptorOptions {
+            k: args.descriptor_k,
+            shrink: !args.full_wks,
+            ..Default::default()
+        },
         ..PipelineOptions::default()
     };
     let mut names: Vec<String> = pairs
