@@ -56,20 +56,30 @@ struct FaceGeometry {
     opposite_sq: [f64; 3],
 }
 
-/// The geometry of face `f`, or `None` if it is skipped (repeated index or zero area).
-fn face_geometry(mesh: &TriMesh, f: [usize; 3]) -> Option<FaceGeometry> {
+/// Whether the Laplacian — and everything built on the same faces (mass, heat geodesics) — skips
+/// face `f`: it repeats a vertex, or twice its area is at most `4 eps` times its longest squared edge
+/// (zero area up to rounding). The single rule every operator on faces follows.
+pub fn is_skipped_face(mesh: &TriMesh, f: [usize; 3]) -> bool {
     if f[0] == f[1] || f[1] == f[2] || f[0] == f[2] {
+        return true;
+    }
+    let p = f.map(|i| mesh.vertices()[i]);
+    let e = [sub(p[2], p[1]), sub(p[0], p[2]), sub(p[1], p[0])];
+    let longest = dot(e[0], e[0]).max(dot(e[1], e[1])).max(dot(e[2], e[2]));
+    let double_area = norm(cross(e[2], e[1]));
+    !(double_area > 4.0 * f64::EPSILON * longest)
+}
+
+/// The geometry of face `f`, or `None` if it is skipped ([`is_skipped_face`]).
+fn face_geometry(mesh: &TriMesh, f: [usize; 3]) -> Option<FaceGeometry> {
+    if is_skipped_face(mesh, f) {
         return None;
     }
     let p = f.map(|i| mesh.vertices()[i]);
     // Edge opposite corner c goes from corner c+1 to corner c+2.
     let e = [sub(p[2], p[1]), sub(p[0], p[2]), sub(p[1], p[0])];
     let opposite_sq = [dot(e[0], e[0]), dot(e[1], e[1]), dot(e[2], e[2])];
-    let longest = opposite_sq[0].max(opposite_sq[1]).max(opposite_sq[2]);
     let double_area = norm(cross(e[2], e[1]));
-    if !(double_area > 4.0 * f64::EPSILON * longest) {
-        return None;
-    }
     // cot at corner c = dot(u, v) / |u x v| with u, v the edges leaving c.
     let mut cot = [0.0; 3];
     for (c, slot) in cot.iter_mut().enumerate() {

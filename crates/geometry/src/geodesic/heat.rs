@@ -437,25 +437,20 @@ fn unit_negated(g: [f64; 3]) -> Option<[f64; 3]> {
     Some([q[0] * r, q[1] * r, q[2] * r])
 }
 
-/// The faces the Laplacian keeps (same test as [`crate::laplacian`]) with `N x e_i` per corner.
+/// The faces the Laplacian keeps ([`crate::laplacian::is_skipped_face`]) with `N x e_i` per corner.
 fn kept_faces(mesh: &TriMesh) -> Vec<Face> {
     let p = mesh.vertices();
     mesh.faces()
         .iter()
         .filter_map(|&f| {
-            if f[0] == f[1] || f[1] == f[2] || f[0] == f[2] {
+            if crate::laplacian::is_skipped_face(mesh, f) {
                 return None;
             }
             let q = f.map(|i| p[i]);
             // Edge opposite corner c, counter-clockwise: from corner c+1 to corner c+2.
             let e = [sub(q[2], q[1]), sub(q[0], q[2]), sub(q[1], q[0])];
-            let longest = dot(e[0], e[0]).max(dot(e[1], e[1])).max(dot(e[2], e[2]));
             let nrm = cross(e[2], sub(q[2], q[0]));
             let double_area = norm(nrm);
-            let bound = 4.0 * f64::EPSILON * longest;
-            if double_area.partial_cmp(&bound) != Some(std::cmp::Ordering::Greater) {
-                return None;
-            }
             let unit = [
                 nrm[0] / double_area,
                 nrm[1] / double_area,
