@@ -10,6 +10,27 @@ use tofu_geometry::eigen::{laplace_beltrami_basis, EigenOptions, Eigenbasis};
 use tofu_geometry::TriMesh;
 use tofu_persistence::Graph;
 
+/// The `--function FILE | --hks T [--hks-k K]` options of the commands that take one function.
+#[derive(clap::Args, Debug, Clone)]
+pub struct FunctionArgs {
+    /// The vertex function: .txt (one value per line) or .npy.
+    #[arg(long, conflicts_with = "hks")]
+    pub function: Option<PathBuf>,
+    /// Use the heat kernel signature at time T (shape scaled to unit area; the paper: 0.01).
+    #[arg(long)]
+    pub hks: Option<f64>,
+    /// Number of eigenpairs for the HKS.
+    #[arg(long, default_value_t = 100)]
+    pub hks_k: usize,
+}
+
+impl FunctionArgs {
+    /// The function these options name (exactly one of `--function`, `--hks` must be given).
+    pub fn spec(&self) -> Result<FunctionSpec, CliError> {
+        FunctionSpec::from_options(self.function.clone(), self.hks)
+    }
+}
+
 /// Where a vertex function comes from.
 #[derive(Debug, Clone, PartialEq)]
 pub enum FunctionSpec {

@@ -2,7 +2,7 @@
 
 use crate::error::CliError;
 use crate::files::{diagram_csv, write_atomic};
-use crate::shape::{FunctionSpec, Shape};
+use crate::shape::{FunctionArgs, Shape};
 use clap::Args as ClapArgs;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -14,15 +14,8 @@ use tofu_persistence::{Essential, Filtration};
 pub struct Args {
     /// The mesh (.off, .ply or .obj).
     mesh: PathBuf,
-    /// The vertex function: .txt (one value per line) or .npy.
-    #[arg(long, conflicts_with = "hks")]
-    function: Option<PathBuf>,
-    /// Use the heat kernel signature at time T (shape scaled to unit area).
-    #[arg(long)]
-    hks: Option<f64>,
-    /// Number of eigenpairs for the HKS.
-    #[arg(long, default_value_t = 100)]
-    hks_k: usize,
+    #[command(flatten)]
+    function: FunctionArgs,
     /// Sub-level filtration (minima) instead of super-level (maxima).
     #[arg(long)]
     sublevel: bool,
@@ -40,9 +33,9 @@ pub struct Args {
 
 /// Compute and print or write the diagram.
 pub fn run(a: Args) -> Result<(), CliError> {
-    let spec = FunctionSpec::from_options(a.function, a.hks)?;
+    let spec = a.function.spec()?;
     let mut shape = Shape::load(&a.mesh)?;
-    let f = shape.function(&spec, a.hks_k)?;
+    let f = shape.function(&spec, a.function.hks_k)?;
     let options = PersistenceOptions {
         filtration: if a.sublevel {
             Filtration::Sublevel

@@ -3,7 +3,7 @@
 use super::describe_diagram;
 use crate::error::CliError;
 use crate::files::{diagram_csv, write_atomic, write_matrix};
-use crate::shape::{FunctionSpec, Shape};
+use crate::shape::{FunctionArgs, Shape};
 use clap::Args as ClapArgs;
 use std::path::PathBuf;
 use tofu_topo::optimize::BasisOptimization;
@@ -14,15 +14,8 @@ use tofu_topo::simplify::{simplify, SimplifyOptions};
 pub struct Args {
     /// The mesh (.off, .ply or .obj).
     mesh: PathBuf,
-    /// The vertex function: .txt (one value per line) or .npy.
-    #[arg(long, conflicts_with = "hks")]
-    function: Option<PathBuf>,
-    /// Use the heat kernel signature at time T (shape scaled to unit area; the paper: 0.01).
-    #[arg(long)]
-    hks: Option<f64>,
-    /// Number of eigenpairs for the HKS.
-    #[arg(long, default_value_t = 100)]
-    hks_k: usize,
+    #[command(flatten)]
+    function: FunctionArgs,
     /// Number of most prominent maxima to keep.
     #[arg(long, default_value_t = 1)]
     keep: usize,
@@ -42,9 +35,9 @@ pub struct Args {
 
 /// Run the simplification and report it.
 pub fn run(a: Args) -> Result<(), CliError> {
-    let spec = FunctionSpec::from_options(a.function, a.hks)?;
+    let spec = a.function.spec()?;
     let mut shape = Shape::load(&a.mesh)?;
-    let f = shape.function(&spec, a.hks_k)?;
+    let f = shape.function(&spec, a.function.hks_k)?;
     let mut options = SimplifyOptions {
         keep: a.keep,
         k: a.k,
@@ -52,7 +45,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
     };
     options.lbfgs.max_iterations = a.max_iter;
     let graph = shape.graph.clone();
-    let basis = shape.basis(a.k.max(a.hks_k))?;
+    let basis = shape.basis(a.k.max(a.function.hks_k))?;
     let r = simplify(&graph, basis, &f, &options, |_| true)?;
     write_matrix(&a.output, &r.function, r.function.len(), None)?;
     if let Some(prefix) = &a.diagrams {
