@@ -13,7 +13,7 @@
 //! * [`distance`] — exact bottleneck and p-Wasserstein distances with their matchings.
 //! * [`energy`] — `Pers_k`, bottleneck and squared 2-Wasserstein distances to a fixed diagram, with
 //!   their (sparse) gradients with respect to the vertex values.
-//! * [`reference`] — slow, obviously-correct implementations the fast ones are tested against.
+//! * [`reference`](mod@reference) — slow, obviously-correct implementations the fast ones are tested against.
 #![deny(missing_docs)]
 
 pub mod diagram;
