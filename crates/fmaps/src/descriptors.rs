@@ -12,7 +12,12 @@ use tofu_geometry::eigen::Eigenbasis;
 /// Options of [`matching_descriptors`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DescriptorOptions {
-    /// Number of eigenpairs the descriptors are computed from (pyFM's `n_ev`; default 50).
+    /// Number of eigenpairs the descriptors are computed from (pyFM's `k_descr`; default 128, pyFM
+    /// 1.3's default). More eigenpairs than the map's `k = 50` make the WKS and wave-kernel-map
+    /// columns sharper (the energy grid reaches higher frequencies): on the first 10 FAUST pairs of
+    /// `pairs_100.txt` the initial map's mean geodesic error is 0.105 from 50 eigenpairs, 0.089 from
+    /// 100 and 0.087 from 128 (k = 50, weights 1/10/1, constant column fixed;
+    /// `tofu bench --limit 10 --methods init --descriptor-k K`). The basis must hold `k` pairs.
     pub k: usize,
     /// Number of WKS energies, also used for every landmark's wave kernel map (default 20).
     pub n_energies: usize,
@@ -26,7 +31,7 @@ pub struct DescriptorOptions {
 impl Default for DescriptorOptions {
     fn default() -> Self {
         DescriptorOptions {
-            k: 50,
+            k: 128,
             n_energies: 20,
             sigma_factor: 7.0,
             shrink: true,

@@ -1,4 +1,5 @@
-//! The functional map from descriptors (Nogneng & Ovsjanikov 2017), solved exactly.
+//! The functional map from descriptors (Nogneng & Ovsjanikov 2017), solved exactly, optionally with
+//! its first column fixed to the image of the constant function (pyFM's convention, the default).
 //!
 //! # Energy
 //! With descriptors `D1` (`n1 x d`) and `D2` (`n2 x d`), their coefficients `F1 = Phi1^+ D1`
@@ -28,6 +29,26 @@
 //! (a term whose tau is not positive gets `tau = 1`). Without normalisation every `tau = 1`.
 //! pyFM's energy carries a factor 1/2 on every term, which does not change the minimiser.
 //!
+//! # The constant column
+//! With [`SolveOptions::fix_constant`] (the default) the first column of `C`, the image of the
+//! first (constant) basis function of shape 1, is not an unknown but fixed to the coefficients on
+//! shape 2 of the constant function of the same value ([`constant_first_column`]:
+//! `C[:, 0] = mean_A1(phi1_0) Phi2^T A2 1`, i.e. `(+-sqrt(area2 / area1), 0, ..., 0)` for exact
+//! constant eigenvectors), and `E` is minimised over the other `k2 (k1 - 1)` entries. This is what
+//! pyFM 1.3's `FunctionalMapping.fit` does (its starting point sets that column and its gradient
+//! zeroes it). It matters although the free solve's first column stays within a few percent of
+//! the fixed one (e.g. `(1.002, -0.016, 0.005, ...)` against `(0.966, 0, 0, ...)`): the other
+//! columns then compensate for it, and the maps differ by up to a factor 2 in error. Measured on FAUST (`pairs_100.txt`, k = 50,
+//! weights 1/10/1, 20 WKS + 20 wave-kernel-map columns of vertex 4661, geodesic error of the
+//! point-to-point map): on pyFM's own eigenbases and descriptors (`k_descr = 128`, first 4 pairs)
+//! the exact free solve has mean error 0.130, the exact solve with the fixed column 0.101 and pyFM's
+//! early-stopped L-BFGS-B (`factr = 1e7`, fixed column) 0.1005; with `k_descr = 50` the free and
+//! fixed solves on pyFM's data reproduce tofu's per-pair errors of the two solves to 1e-3. `tofu bench
+//! --limit 10 --methods init` (50 descriptor eigenpairs) goes from 0.125 (free) to 0.105 (fixed).
+//! Early stopping is not what makes pyFM better (run to convergence it changes the 4-pair mean by
+//! 0.0006; with 50 descriptor eigenpairs stopping early is worse on 5 of 8 pairs, mean 0.107
+//! against 0.099 converged); the constraint is.
+//!
 //! # Solve
 //! `E` is a linear least-squares problem in `v = vec(C)` (column-major, `C_ij` at `i + k2 j`):
 //! `C F1 -> (F1^T (x) I_k2) v`, `C X1 - X2 C -> (X1^T (x) I_k2 - I_k1 (x) X2) v`. The normal
@@ -41,7 +62,8 @@
 //!
 //! where `K` is one matrix product (`k1^2 x d` times `d x k2^2`) of the vectorised operators, then
 //! `N` (SPD when `a > 0` and `F1` has full row rank, or `b > 0` and the spectra differ) is factored
-//! by dense Cholesky (faer). Cost: `2 d n k^2` flops for the operators, `2 d k1^2 k2^2` for `K`,
+//! by dense Cholesky (faer); with the fixed column, the trailing block of `N` (the unknowns
+//! `v[k2..]`) is factored and solved with right-hand side `r[k2..] - N[k2.., ..k2] C[:, 0]`. Cost: `2 d n k^2` flops for the operators, `2 d k1^2 k2^2` for `K`,
 //! `(k1 k2)^3 / 3` for the factorisation (0.2 s at `k = 50`); memory `2 (k1 k2)^2` numbers (100 MB at
 //! `k = 50`). Problems with more than [`MAX_UNKNOWNS`] unknowns are refused (`k = 100` would need
 //! 1.6 GB and 3e11 flops); solve at `k <= 60` and refine with ZoomOut instead.
@@ -94,11 +116,15 @@ pub struct SolveOptions {
     pub mask: LaplacianMask,
     /// Divide each term by pyFM's canonical scale (module doc). Default `true`.
     pub normalize: bool,
+    /// Fix the first column of `C` to [`constant_first_column`] instead of solving for it (module
+    /// doc, "The constant column"). Default `true`, as pyFM.
+    pub fix_constant: bool,
 }
 
 impl Default for SolveOptions {
     /// `k1 = k2 = 50`, `w_desc = 1`, `w_lap = 10`, `w_comm = 1` (the weights that fix most
-    /// left-right flips on FAUST), resolvent mask with `gamma = 0.5`, normalised.
+    /// left-right flips on FAUST), resolvent mask with `gamma = 0.5`, normalised, constant column
+    /// fixed.
     fn default() -> Self {
         SolveOptions {
             k1: 50,
@@ -108,6 +134,7 @@ impl Default for SolveOptions {
             w_comm: 1.0,
             mask: LaplacianMask::Resolvent { gamma: 0.5 },
             normalize: true,
+            fix_constant: true,
         }
     }
 }
@@ -127,6 +154,8 @@ pub struct FmapProblem {
     pub ops2: Vec<Mat<f64>>,
     /// Effective weights `(a, b, c)` of the three terms.
     pub weights: [f64; 3],
+    /// The fixed first column of `C` (`k2` entries) when [`SolveOptions::fix_constant`] is set.
+    pub fixed_first_column: Option<Vec<f64>>,
 }
 
 fn check_finite(name: &str, m: MatRef<'_, f64>) -> Result<(), FmapError> {
@@ -241,6 +270,63 @@ pub fn laplacian_mask(
     }
 }
 
+/// The coefficients on shape 2 of the constant function whose value is the area-weighted mean of
+/// the first basis function of shape 1: `c[r] = m1 sum_x A2_x phi2_r(x)` for `r < k2`, with
+/// `m1 = sum_x A1_x phi1_0(x) / sum_x A1_x`. For exact constant first eigenvectors
+/// `phis_0 = s_s / sqrt(area_s)` this is `(s1 s2 sqrt(area2 / area1), 0, ..., 0)`, the first
+/// column pyFM 1.3 fixes. Cost `O(n1 + n2 k2)`.
+///
+/// # Errors
+/// [`FmapError::InvalidArgument`] if `k2` is 0 or exceeds the basis of shape 2, shape 1's basis is
+/// empty, or a total area is not positive and finite; [`FmapError::Dimension`] if a basis does not have as
+/// many masses as vertices.
+pub fn constant_first_column(
+    basis1: &Eigenbasis,
+    basis2: &Eigenbasis,
+    k2: usize,
+) -> Result<Vec<f64>, FmapError> {
+    if basis1.k() == 0 {
+        return Err(FmapError::InvalidArgument(
+            "constant_first_column: the basis of shape 1 is empty".into(),
+        ));
+    }
+    if k2 == 0 || k2 > basis2.k() {
+        return Err(FmapError::InvalidArgument(format!(
+            "constant_first_column: k2 = {k2} must be in 1..={}",
+            basis2.k()
+        )));
+    }
+    for (name, b) in [("shape 1", basis1), ("shape 2", basis2)] {
+        if b.mass.len() != b.n() {
+            return Err(FmapError::Dimension(format!(
+                "constant_first_column: {name} has {} masses for {} vertices",
+                b.mass.len(),
+                b.n()
+            )));
+        }
+    }
+    let area1: f64 = basis1.mass.iter().sum();
+    let area2: f64 = basis2.mass.iter().sum();
+    for (name, a) in [("shape 1", area1), ("shape 2", area2)] {
+        if !(a > 0.0 && a.is_finite()) {
+            return Err(FmapError::InvalidArgument(format!(
+                "constant_first_column: the area of {name} is {a}"
+            )));
+        }
+    }
+    let m1 = (0..basis1.n())
+        .map(|x| basis1.mass[x] * basis1.vectors[(x, 0)])
+        .sum::<f64>()
+        / area1;
+    Ok((0..k2)
+        .map(|r| {
+            m1 * (0..basis2.n())
+                .map(|x| basis2.mass[x] * basis2.vectors[(x, r)])
+                .sum::<f64>()
+        })
+        .collect())
+}
+
 impl FmapProblem {
     /// Reduces the descriptors and builds the operators and the mask for `options` (cost
     /// `2 d (n1 k1^2 + n2 k2^2)` flops for the operators, parallel over descriptors).
@@ -263,6 +349,7 @@ impl FmapProblem {
             w_comm,
             mask,
             normalize,
+            fix_constant,
         } = *options;
         for (name, k, b) in [("k1", k1, basis1), ("k2", k2, basis2)] {
             if k == 0 || k > b.k() {
@@ -372,6 +459,11 @@ impl FmapProblem {
             w_lap / w_total / tau_lap,
             w_comm / w_total / tau_comm,
         ];
+        let fixed_first_column = if fix_constant {
+            Some(constant_first_column(basis1, basis2, k2)?)
+        } else {
+            None
+        };
         Ok(FmapProblem {
             f1,
             f2,
@@ -379,6 +471,7 @@ impl FmapProblem {
             ops1,
             ops2,
             weights,
+            fixed_first_column,
         })
     }
 
@@ -536,14 +629,37 @@ impl FmapProblem {
         Ok((n, r))
     }
 
-    /// The exact minimiser `C` (`k2 x k1`) of the energy, by Cholesky of the normal equations.
+    /// The exact minimiser `C` (`k2 x k1`) of the energy, by Cholesky of the normal equations;
+    /// when [`FmapProblem::fixed_first_column`] is set, the minimiser over the maps with that first
+    /// column (Cholesky of the trailing `k2 (k1 - 1)` block, module doc).
     ///
     /// # Errors
-    /// Those of [`FmapProblem::normal_equations`]; [`FmapError::Numerical`] if `N` is not
-    /// numerically positive definite (e.g. only the Laplacian term with equal spectra).
+    /// Those of [`FmapProblem::normal_equations`]; [`FmapError::Numerical`] if `N` (or its trailing
+    /// block) is not numerically positive definite (e.g. only the Laplacian term with equal
+    /// spectra); [`FmapError::Dimension`] if the fixed column does not have `k2` entries.
     pub fn solve(&self) -> Result<Mat<f64>, FmapError> {
         let (k1, k2) = self.dims();
         let (n, r) = self.normal_equations()?;
+        let (n, r, c0) = match &self.fixed_first_column {
+            None => (n, r, None),
+            Some(c0) => {
+                if c0.len() != k2 {
+                    return Err(FmapError::Dimension(format!(
+                        "the fixed first column has {} entries, expected k2 = {k2}",
+                        c0.len()
+                    )));
+                }
+                if k1 == 1 {
+                    return Ok(Mat::from_fn(k2, 1, |i, _| c0[i]));
+                }
+                let m = r.len() - k2;
+                let nrr = Mat::from_fn(m, m, |i, j| n[(k2 + i, k2 + j)]);
+                let rr: Vec<f64> = (0..m)
+                    .map(|i| r[k2 + i] - (0..k2).map(|t| n[(k2 + i, t)] * c0[t]).sum::<f64>())
+                    .collect();
+                (nrr, rr, Some(c0))
+            }
+        };
         let llt = n.llt(Side::Lower).map_err(|e| {
             FmapError::Numerical(format!(
                 "the normal equations of the functional-map solve are not positive definite ({e:?}); \
@@ -552,7 +668,16 @@ impl FmapProblem {
         })?;
         let rhs = Mat::from_fn(r.len(), 1, |i, _| r[i]);
         let v = faer::linalg::solvers::Solve::solve(&llt, rhs.as_ref());
-        let c = Mat::from_fn(k2, k1, |i, j| v[(i + k2 * j, 0)]);
+        let c = match c0 {
+            None => Mat::from_fn(k2, k1, |i, j| v[(i + k2 * j, 0)]),
+            Some(c0) => Mat::from_fn(k2, k1, |i, j| {
+                if j == 0 {
+                    c0[i]
+                } else {
+                    v[(i + k2 * (j - 1), 0)]
+                }
+            }),
+        };
         check_finite("the solved functional map", c.as_ref())
             .map_err(|e| FmapError::Numerical(e.to_string()))?;
         Ok(c)

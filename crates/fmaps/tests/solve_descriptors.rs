@@ -81,6 +81,7 @@ fn normal_equations_match_dense_least_squares() {
             w_comm: 0.7,
             mask,
             normalize,
+            fix_constant: false,
         };
         let p = FmapProblem::new(&b1, &b2, &desc, &opts).unwrap();
         let c = p.solve().unwrap();
@@ -130,6 +131,7 @@ fn exact_descriptors_recover_the_shuffle() {
             w_comm: 0.0,
             mask: LaplacianMask::Squared,
             normalize: false,
+            fix_constant: false,
         },
     ] {
         let c = fmap_12_from_descriptors(&pair.basis1, &pair.basis2, &desc, &opts).unwrap();
