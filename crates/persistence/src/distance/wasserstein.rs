@@ -14,12 +14,17 @@
 //! worse), so the problem is restricted to those pairs `E+` without changing its optimum.
 //!
 //! # The algorithm
-//! 1. Candidate edges: for every point, its 8 nearest neighbours in the other diagram (2-d tree, `L_q`
-//!    metric), kept if in `E+`. Small problems (`n m <= 40 000`) take all of `E+` instead.
+//! 1. Candidate edges: for every point, its 16 nearest neighbours in the other diagram (2-d tree,
+//!    `L_q` metric), kept if in `E+`. Small problems (`n m <= 40 000`) take all of `E+` instead.
+//!    (With 8 neighbours, nearly every row of a diagram of points far from the diagonal failed the
+//!    first certificate and the solve was repeated about twice as many times.)
 //! 2. Successive shortest augmenting paths (the rectangular Jonker-Volgenant scheme of Crouse, *On
 //!    implementing 2D rectangular assignment algorithms*, IEEE TAES 2016, as in scipy's
 //!    `linear_sum_assignment`), one Dijkstra per row over the sparse reduced costs with a binary
-//!    heap. Every matched row has a free dummy column, so paths stay short.
+//!    heap. Rows are augmented in increasing order of their diagonal cost `d_i` (ties by index):
+//!    points near the diagonal settle first with short paths, and the persistent points, whose
+//!    paths are long anyway, come last (any order gives the same optimum; this one halves the
+//!    work on uniform diagrams).
 //! 3. Certificate: the solver returns duals `u` (rows), `v` (columns, `v <= 0`, `v = 0` on free
 //!    columns) with `c'_ij - u_i - v_j >= 0` on the candidate edges and `= 0` on the matching. The dual
 //!    is checked on *every* pair of `E+` with a 2-d tree over `B` whose nodes carry the maxima of
@@ -38,7 +43,7 @@
 //! tolerance on the answer (unlike auction algorithms such as Hera's, whose `delta` is a relative error
 //! bound).
 //!
-//! Cost: `O(N K log N)` to build candidates (`N = n + m`, `K = 8`), one Dijkstra per row (in practice
+//! Cost: `O(N K log N)` to build candidates (`N = n + m`, `K = 16`), one Dijkstra per row (in practice
 //! a few heap operations each), `O(N log N)`-ish per certificate pass on diagrams whose points are
 //! mostly near the diagonal; worst case (all points far from the diagonal and from each other)
 //! degrades towards the dense `O(N^2 log N)` per pass.
@@ -52,7 +57,7 @@ use crate::PersistenceError;
 
 const NONE: usize = usize::MAX;
 const DENSE_LIMIT: usize = 40_000;
-const K_NEIGHBOURS: usize = 8;
+const K_NEIGHBOURS: usize = 16;
 const ADD_PER_ROW: usize = 4;
 
 /// p-Wasserstein distance `W_{p,q}(a, b) = (min_μ Σ_x ||x - μ(x)||_q^p)^{1/p}` between two diagrams,
@@ -238,7 +243,9 @@ fn wasserstein_finite(pa: &[[f64; 2]], pb: &[[f64; 2]], g: Ground) -> (f64, Vec<
         candidate_edges(pa, pb, &d, &e, g, &mut edges);
     }
     let mut tree_b: Option<KdTree> = None;
-    let all_rows: Vec<usize> = (0..n).collect();
+    // Near-diagonal rows first (see the module docs); deterministic through the index tie-break.
+    let mut all_rows: Vec<usize> = (0..n).collect();
+    all_rows.sort_by(|&x, &y| d[x].total_cmp(&d[y]).then(x.cmp(&y)));
     let sol = loop {
         // Re-solved from scratch on the enlarged graph: a warm start would have to reset the potential
         // of every column it frees, which in practice cascades to nearly all rows.
