@@ -62,8 +62,8 @@ pub struct Args {
     /// Final size of ZoomOut.
     #[arg(long, default_value_t = 100)]
     zoomout_to: usize,
-    /// Number of eigenpairs the descriptors are computed from.
-    #[arg(long, default_value_t = 50)]
+    /// Number of eigenpairs the descriptors are computed from (pyFM's `k_descr`).
+    #[arg(long, default_value_t = tofu_fmaps::descriptors::DescriptorOptions::default().k)]
     descriptor_k: usize,
     /// Spread the WKS energies over the whole log-spectrum instead of pyFM's shrunk grid.
     #[arg(long)]
