@@ -108,7 +108,7 @@ fn read_npy(bytes: &[u8], path: &Path) -> Result<Matrix, CliError> {
     let total = rows
         .checked_mul(cols)
         .ok_or_else(|| bad("the declared shape overflows".into()))?;
-    if total.saturating_mul(1) > bytes.len() {
+    if total > bytes.len() {
         return Err(bad(format!(
             "the header declares {total} values but the file has only {} bytes",
             bytes.len()
