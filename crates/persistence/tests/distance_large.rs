@@ -109,3 +109,22 @@ fn uniform_other_order_and_metric_equal_dense_hungarian() {
     let (a, b) = (uniform(300, 5), uniform(280, 6));
     check(&a, &b, 1.5, 1.0);
 }
+
+/// Many seeds just above the dense threshold (`n m > 40 000`), mixing the two kinds and several
+/// orders and metrics, so that the warm-started re-solves (rows freed, re-augmented, columns
+/// repaired) run on many different certificate failures.
+#[test]
+fn many_seeds_just_above_the_dense_threshold_equal_dense_hungarian() {
+    let params = [(2.0, 2.0), (1.0, f64::INFINITY), (1.0, 1.0), (3.0, 2.0)];
+    for seed in 0..16u64 {
+        let (order, q) = params[seed as usize % params.len()];
+        let (a, b) = if seed % 2 == 0 {
+            (uniform(205, 100 + seed), uniform(215, 200 + seed))
+        } else {
+            let mut a = noisy(180, 100 + seed);
+            a.extend(uniform(30, 300 + seed));
+            (a, noisy(220, 200 + seed))
+        };
+        check(&a, &b, order, q);
+    }
+}

@@ -30,15 +30,27 @@
 //!    is checked on *every* pair of `E+` with a 2-d tree over `B` whose nodes carry the maxima of
 //!    `v_j + e_j` and of `e_j`: a subtree is skipped when the `L_q` distance from `a_i` to its box
 //!    already rules out both `c_ij < u_i + v_j + e_j` and `c_ij < d_i + e_j`. The (at most 4) most
-//!    violated pairs of each row are added to the candidate set and the problem is solved again from
-//!    scratch, until no pair is violated (this terminates: the candidate set grows every round and is
-//!    finite). A warm start would have to reset the potential of every column it frees to 0, which in
-//!    practice cascades to nearly every row, so it is not attempted.
+//!    violated pairs of each row are added to the candidate set, and the solution is repaired
+//!    (step 4) until no pair is violated (this terminates: the candidate set grows every round and
+//!    is finite).
+//! 4. Warm start of the repair, keeping the duals: the rows that received violated edges are
+//!    unassigned and re-augmented by step 2 (any starting `u_i` is valid for a row's Dijkstra). Each
+//!    column they freed that stays free with `v_j < 0` (the one broken invariant) is repaired by a
+//!    *reverse* Dijkstra from it over the columns: column `j` reaches the column of every row `k`
+//!    with an edge `(k, j)` at reduced cost `c'_kj - u_k - v_j >= 0`, and a virtual sink at cost
+//!    `-v_j >= 0` (the price of freeing `j`). With `D` the sink distance, every scanned column gets
+//!    `v_j += D - dist_j` (still `<= 0`, because `D <= dist_j - v_j`), its row `u_k -= D - dist_j`,
+//!    which keeps every edge feasible and every matching edge tight; the rows of the path shift one
+//!    column towards the repaired column and the column ending the path is left free at `v = 0`.
+//!    (Resetting freed columns to `v = 0` instead cascades to nearly every row.) Before returning,
+//!    complementary slackness (every row tight, `v <= 0`, `v = 0` on free columns, dummy columns
+//!    feasible) is checked in `O(N)`; if rounding ever broke it, the problem is re-solved from
+//!    scratch on the final candidate set, which keeps it by construction.
 //!
 //! # What "exact" means
 //! When the certificate passes, every pair of the full problem has reduced cost `>= -τ` with
-//! `τ = 1e-12 · max(d_i, e_j)`, and the matching is tight; by weak duality the returned cost is within
-//! `n τ` of the true optimum of the problem with the computed (rounded) costs — i.e. optimal up to
+//! `τ = 1e-12 · max(d_i, e_j)`, and the matching is tight up to `τ' = 1e-9 (1 + max d_i)` (checked);
+//! by weak duality the returned cost is within `n (τ + τ')` of the true optimum of the problem with the computed (rounded) costs — i.e. optimal up to
 //! floating-point rounding — and the returned matching realises it. Nothing is approximated by a
 //! tolerance on the answer (unlike auction algorithms such as Hera's, whose `delta` is a relative error
 //! bound).
@@ -242,25 +254,51 @@ fn wasserstein_finite(pa: &[[f64; 2]], pb: &[[f64; 2]], g: Ground) -> (f64, Vec<
     } else {
         candidate_edges(pa, pb, &d, &e, g, &mut edges);
     }
-    let mut tree_b: Option<KdTree> = None;
     // Near-diagonal rows first (see the module docs); deterministic through the index tie-break.
     let mut all_rows: Vec<usize> = (0..n).collect();
     all_rows.sort_by(|&x, &y| d[x].total_cmp(&d[y]).then(x.cmp(&y)));
-    let sol = loop {
-        // Re-solved from scratch on the enlarged graph: a warm start would have to reset the potential
-        // of every column it frees, which in practice cascades to nearly all rows.
-        let mut sol = Solution::new(n, m);
-        sol.solve_rows(&edges, &d, &all_rows);
-        if dense {
-            break sol;
+    let mut sol = Solution::new(n, m);
+    sol.solve_rows(&edges, &d, &all_rows);
+    if !dense {
+        let mut tree = KdTree::new(pb.iter().copied().enumerate().collect());
+        let mut warm = true;
+        loop {
+            let rows = certify(pa, pb, &d, &e, g, &sol, &mut tree, &mut edges);
+            if rows.is_empty() {
+                if sol.complementary(&edges, &d) {
+                    break;
+                }
+                // Defensive: a warm start that broke complementary slackness through rounding
+                // is discarded; from-scratch solves keep it by construction.
+                warm = false;
+                sol = Solution::new(n, m);
+                sol.solve_rows(&edges, &d, &all_rows);
+                continue;
+            }
+            if !warm {
+                sol = Solution::new(n, m);
+                sol.solve_rows(&edges, &d, &all_rows);
+                continue;
+            }
+            // Warm start (see the module docs): free the rows that received violated edges and
+            // re-augment them, then repair every freed column left free with a negative potential
+            // by a reverse shortest path.
+            let mut freed_cols = Vec::with_capacity(rows.len());
+            for &i in &rows {
+                let j = sol.col4row[i];
+                sol.col4row[i] = NONE;
+                sol.row4col[j] = NONE;
+                freed_cols.push(j);
+            }
+            sol.solve_rows(&edges, &d, &rows);
+            let cols = transpose(&edges, m);
+            for &j in &freed_cols {
+                if sol.row4col[j] == NONE && sol.v[j] < 0.0 {
+                    sol.repair_column(j, &cols, &d);
+                }
+            }
         }
-        let tree =
-            tree_b.get_or_insert_with(|| KdTree::new(pb.iter().copied().enumerate().collect()));
-        let rows = certify(pa, pb, &d, &e, g, &sol, tree, &mut edges);
-        if rows.is_empty() {
-            break sol;
-        }
-    };
+    }
     let mut cost = 0.0;
     let mut pairs = Vec::with_capacity(n + m);
     for i in 0..n {
@@ -332,6 +370,17 @@ fn candidate_edges(
         row.sort_by_key(|x| x.0);
         row.dedup_by_key(|x| x.0);
     }
+}
+
+/// Column-wise adjacency of the point columns: `cols[j]` lists `(row, c')` for every edge `(row, j)`.
+fn transpose(edges: &[Vec<(u32, f64)>], m: usize) -> Vec<Vec<(u32, f64)>> {
+    let mut cols: Vec<Vec<(u32, f64)>> = vec![Vec::new(); m];
+    for (i, row) in edges.iter().enumerate() {
+        for &(j, c) in row {
+            cols[j as usize].push((i as u32, c));
+        }
+    }
+    cols
 }
 
 /// Check the dual on every pair of `E+`; add the most violated pairs of each row to `edges`.
@@ -530,6 +579,137 @@ impl Solution {
                 }
                 j = prev;
             }
+        }
+    }
+
+    /// Whether the primal-dual pair satisfies complementary slackness up to rounding: every row
+    /// assigned and tight on its column, `v <= 0`, `v = 0` on every free column, and every row
+    /// feasible on its dummy column (`d_i - u_i - v_{m+i} >= -τ`). Feasibility on the point
+    /// columns is what [`certify`] checks. `O(n + m)`.
+    fn complementary(&self, edges: &[Vec<(u32, f64)>], d: &[f64]) -> bool {
+        let m = self.m;
+        let scale = d.iter().fold(0.0f64, |s, &x| s.max(x.abs()));
+        let tol = 1e-9 * (1.0 + scale);
+        for (i, &j) in self.col4row.iter().enumerate() {
+            if j == NONE || self.row4col[j] != i {
+                return false;
+            }
+            let c = if j >= m {
+                d[i]
+            } else {
+                match edges[i].binary_search_by_key(&(j as u32), |x| x.0) {
+                    Ok(at) => edges[i][at].1,
+                    Err(_) => return false,
+                }
+            };
+            if (c - self.u[i] - self.v[j]).abs() > tol {
+                return false;
+            }
+            if d[i] - self.u[i] - self.v[m + i] < -tol {
+                return false;
+            }
+        }
+        self.v
+            .iter()
+            .zip(&self.row4col)
+            .all(|(&v, &r)| v <= tol && (r != NONE || v >= -tol))
+    }
+
+    /// Repair a free column `j0` with `v[j0] < 0` (every row assigned): a Dijkstra *backwards* from
+    /// `j0` over the columns, column `j` reaching the column of every other row `k` with an edge
+    /// `(k, j)` at reduced cost `c'_kj - u_k - v_j >= 0`, and a virtual sink reachable from every
+    /// column `j` at cost `-v_j >= 0` (the price of freeing `j`). At the sink distance `D`, every
+    /// scanned column gets `v_j += D - dist_j` (staying `<= 0`) and its row `u_k -= D - dist_j`,
+    /// which keeps every edge feasible and every matched edge tight; then the rows along the path
+    /// shift one column towards `j0`, and the column that ends the path (possibly `j0` itself) is
+    /// left free with `v = 0`. Afterwards all invariants hold again.
+    fn repair_column(&mut self, j0: usize, cols: &[Vec<(u32, f64)>], d: &[f64]) {
+        let m = self.m;
+        self.gen += 1;
+        let gen = self.gen;
+        let Solution {
+            u,
+            v,
+            col4row,
+            row4col,
+            dist,
+            pred,
+            stamp,
+            done,
+            ..
+        } = self;
+        // Heap keys: (distance, node) with node < nc a column, node >= nc "sink via column node - nc".
+        let nc = v.len();
+        let mut heap: BinaryHeap<Reverse<Key>> = BinaryHeap::new();
+        let mut scanned: Vec<usize> = Vec::new();
+        stamp[j0] = gen;
+        dist[j0] = 0.0;
+        pred[j0] = NONE;
+        heap.push(Reverse(Key(0.0, j0)));
+        let mut sink = NONE;
+        let mut total = 0.0;
+        while let Some(Reverse(Key(dj, x))) = heap.pop() {
+            if x >= nc {
+                sink = x - nc;
+                total = dj;
+                break;
+            }
+            let j = x;
+            if done[j] == gen || dj > dist[j] {
+                continue;
+            }
+            done[j] = gen;
+            scanned.push(j);
+            heap.push(Reverse(Key(dj - v[j], nc + j)));
+            let owner = row4col[j];
+            let mut offer = |k: usize, c: f64| {
+                if k == owner {
+                    return;
+                }
+                let jk = col4row[k];
+                if done[jk] == gen {
+                    return;
+                }
+                let nd = dj + (c - u[k] - v[j]).max(0.0);
+                if stamp[jk] != gen || nd < dist[jk] {
+                    stamp[jk] = gen;
+                    dist[jk] = nd;
+                    pred[jk] = j;
+                    heap.push(Reverse(Key(nd, jk)));
+                }
+            };
+            if j < m {
+                for &(k, c) in &cols[j] {
+                    offer(k as usize, c);
+                }
+            } else {
+                offer(j - m, d[j - m]);
+            }
+        }
+        // The sink via j0 itself is always pushed, so a sink exists.
+        debug_assert!(sink != NONE);
+        for &j in &scanned {
+            let delta = total - dist[j];
+            if delta > 0.0 {
+                v[j] = (v[j] + delta).min(0.0);
+                let k = row4col[j];
+                if k != NONE {
+                    u[k] -= delta;
+                }
+            }
+        }
+        v[sink] = 0.0;
+        // Shift the rows along the path: the row holding column x moves to pred[x].
+        let mut x = sink;
+        let mut holder = row4col[x];
+        row4col[x] = NONE;
+        while x != j0 {
+            let k = holder;
+            let to = pred[x];
+            holder = row4col[to];
+            col4row[k] = to;
+            row4col[to] = k;
+            x = to;
         }
     }
 }
