@@ -336,3 +336,118 @@ fn bad_input_fails_cleanly() {
         );
     }
 }
+
+/// `match`, `eval` and `bench` on two bumpy spheres built on the same icosphere: vertex i of one
+/// corresponds to vertex i of the other (identity ground truth), and a shuffled copy whose ground
+/// truth is the shuffle.
+#[test]
+fn match_eval_and_bench_on_procedural_shapes() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = bumpy_sphere(3, 4, 21);
+    let n = a.n_vertices();
+    let order: Vec<usize> = (0..n).map(|i| (i * 37 + 11) % n).collect();
+    let shuffled = a.permuted(&order).unwrap();
+    let pa = dir.path().join("a.off");
+    let pb = dir.path().join("b.off");
+    tofu_geometry::io::write_off(&pa, &a).unwrap();
+    tofu_geometry::io::write_off(&pb, &shuffled).unwrap();
+    // MESH1 = a (target), MESH2 = b (source): p2p_21[y] is the vertex of a for vertex y of b.
+    let out = dir.path().join("m");
+    let o = tofu(&[
+        "match",
+        s(&pa),
+        s(&pb),
+        "-k",
+        "20",
+        "--zoomout-to",
+        "40",
+        "--refine",
+        "zoomout",
+        "-o",
+        s(&out),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let p2p: Vec<usize> = std::fs::read_to_string(out.join("p2p_21.txt"))
+        .unwrap()
+        .lines()
+        .map(|l| l.parse().unwrap())
+        .collect();
+    assert_eq!(p2p.len(), n);
+    let fmap = std::fs::read_to_string(out.join("fmap_12.txt")).unwrap();
+    assert_eq!(fmap.lines().count(), 40);
+    // Ground truth of the map b -> a: vertex y of b is vertex order[y] of a.
+    let gt = dir.path().join("gt.txt");
+    std::fs::write(
+        &gt,
+        order.iter().map(|v| format!("{v}\n")).collect::<String>(),
+    )
+    .unwrap();
+    let curve = dir.path().join("curve.csv");
+    let o = tofu(&[
+        "eval",
+        s(&pb),
+        s(&pa),
+        "--map",
+        s(&out.join("p2p_21.txt")),
+        "--gt",
+        s(&gt),
+        "--curve",
+        s(&curve),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e: f64 = stdout(&o)
+        .trim()
+        .trim_start_matches("mean error: ")
+        .parse()
+        .unwrap();
+    // A shuffled copy is an exact isometry: the refined map recovers the shuffle (measured: 0).
+    assert!(e < 1e-3, "mean error {e}");
+    assert!(std::fs::read_to_string(&curve)
+        .unwrap()
+        .starts_with("threshold,fraction"));
+
+    // bench: two bumpy spheres on one icosphere, identity ground truth.
+    let data = dir.path().join("data");
+    std::fs::create_dir(&data).unwrap();
+    tofu_geometry::io::write_off(&data.join("s1.off"), &bumpy_sphere(3, 4, 21)).unwrap();
+    tofu_geometry::io::write_off(&data.join("s2.off"), &bumpy_sphere(3, 4, 22)).unwrap();
+    let pairs = dir.path().join("pairs.txt");
+    std::fs::write(&pairs, "# source target category\ns1 s2 near\ns2 s1 near\n").unwrap();
+    let bench_out = dir.path().join("bench");
+    let o = tofu(&[
+        "bench",
+        "--data",
+        s(&data),
+        "--pairs",
+        s(&pairs),
+        "-k",
+        "20",
+        "--zoomout-to",
+        "30",
+        "--descriptor-k",
+        "30",
+        "--landmark-template",
+        "0",
+        "-o",
+        s(&bench_out),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(bench_out.join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(summary["pairs"], 2);
+    for m in ["init", "icp", "zoomout"] {
+        let e = summary["methods"][m]["mean_error"].as_f64().unwrap();
+        assert!(e.is_finite() && e >= 0.0, "{m}: {e}");
+        assert!(summary["methods"][m]["by_category"]["near"].is_number());
+    }
+    let curves = std::fs::read_to_string(bench_out.join("curves.csv")).unwrap();
+    assert!(curves.starts_with("threshold,init,icp,zoomout"));
+    assert_eq!(
+        std::fs::read_to_string(bench_out.join("pairs.csv"))
+            .unwrap()
+            .lines()
+            .count(),
+        1 + 2 * 3
+    );
+}
