@@ -13,53 +13,6 @@ use tofu_fmaps::convert::p2p_21_from_fmap_12;
 use tofu_fmaps::solve::*;
 use tofu_fmaps::FmapError;
 
-fn random_descriptors(n: usize, d: usize, seed: u64) -> Mat<f64> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    Mat::from_fn(n, d, |_, _| rng.random::<f64>())
-}
-
-/// The stacked least-squares system `J v ~ t` of the energy, built term by term (reference).
-fn design(p: &FmapProblem) -> (Mat<f64>, Mat<f64>) {
-    let (k1, k2) = p.dims();
-    let d = p.f1.ncols();
-    let [a, b, c] = p.weights;
-    let idx = |i: usize, j: usize| i + k2 * j;
-    let rows = k2 * d + k1 * k2 + p.ops1.len() * k1 * k2;
-    let mut jm = Mat::<f64>::zeros(rows, k1 * k2);
-    let mut t = Mat::<f64>::zeros(rows, 1);
-    let mut r = 0;
-    for s in 0..d {
-        for i in 0..k2 {
-            for j in 0..k1 {
-                jm[(r, idx(i, j))] = a.sqrt() * p.f1[(j, s)];
-            }
-            t[(r, 0)] = a.sqrt() * p.f2[(i, s)];
-            r += 1;
-        }
-    }
-    for j in 0..k1 {
-        for i in 0..k2 {
-            jm[(r, idx(i, j))] = (b * p.mask[(i, j)]).sqrt();
-            r += 1;
-        }
-    }
-    for (x1, x2) in p.ops1.iter().zip(&p.ops2) {
-        // Entry (i, jp) of C X1 - X2 C.
-        for jp in 0..k1 {
-            for i in 0..k2 {
-                for j in 0..k1 {
-                    jm[(r, idx(i, j))] += c.sqrt() * x1[(j, jp)];
-                }
-                for ip in 0..k2 {
-                    jm[(r, idx(ip, jp))] -= c.sqrt() * x2[(i, ip)];
-                }
-                r += 1;
-            }
-        }
-    }
-    (jm, t)
-}
-
 #[test]
 fn normal_equations_match_dense_least_squares() {
     for (seed, mask, normalize) in [
