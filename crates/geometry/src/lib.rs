@@ -10,6 +10,7 @@
 //! ascending, the first constant; the coefficients of a vertex function `f` are `Phi^T A f`.
 #![deny(missing_docs)]
 
+mod cholesky;
 pub mod descriptors;
 pub mod eigen;
 pub mod error;

@@ -84,26 +84,11 @@ impl Factor {
             Default::default(),
         )
         .map_err(|e| GeometryError::Numerical(format!("symbolic Cholesky failed: {e:?}")))?;
-        let mut values = vec![0.0; symbolic.len_val()];
-        let par = Par::Seq;
-        let mut buf = MemBuffer::try_new(
-            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
-        )
-        .map_err(|e| GeometryError::Numerical(format!("Cholesky workspace: {e:?}")))?;
-        symbolic
-            .factorize_numeric_llt(
-                &mut values,
-                m.as_ref(),
-                Side::Lower,
-                Default::default(),
-                par,
-                MemStack::new(&mut buf),
-                Default::default(),
-            )
-            .map_err(|e| {
+        let values =
+            crate::cholesky::numeric_llt(&symbolic, m.as_ref(), Par::Seq).map_err(|e| {
                 GeometryError::Numerical(format!(
-                    "W - sigma A (sigma = {sigma:e}) is not positive definite ({e:?}): W is not \
-                     positive semi-definite or the shift is not below its smallest eigenvalue"
+                    "W - sigma A (sigma = {sigma:e}) is not positive definite ({e}): W is not \
+                 positive semi-definite or the shift is not below its smallest eigenvalue"
                 ))
             })?;
         Ok(Factor { symbolic, values })

@@ -547,26 +547,10 @@ fn factor(
         ),
         values,
     );
-    let mut l = vec![0.0; symbolic.len_val()];
-    let par = faer::get_global_parallelism();
-    let mut buf =
-        MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
-            .map_err(|e| {
-                GeometryError::Numerical(format!("Cholesky workspace of {what}: {e:?}"))
-            })?;
-    symbolic
-        .factorize_numeric_llt(
-            &mut l,
-            m.as_ref(),
-            Side::Lower,
-            Default::default(),
-            par,
-            MemStack::new(&mut buf),
-            Default::default(),
-        )
+    let l = crate::cholesky::numeric_llt(symbolic, m.as_ref(), faer::get_global_parallelism())
         .map_err(|e| {
             GeometryError::Numerical(format!(
-                "heat method: {what} is not numerically positive definite ({e:?})"
+                "heat method: {what} is not numerically positive definite ({e})"
             ))
         })?;
     Ok(Numeric { values: l })
