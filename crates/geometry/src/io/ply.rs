@@ -518,29 +518,31 @@ fn min_binary_size(e: &Element) -> usize {
         .sum()
 }
 
+/// `<$t>` from the first `$n` bytes of `$b`, big-endian if `$big` else little-endian.
+macro_rules! get_be_le {
+    ($b:expr, $big:expr, $t:ty, $n:expr) => {{
+        let mut a = [0u8; $n];
+        a.copy_from_slice(&$b[..$n]);
+        if $big {
+            <$t>::from_be_bytes(a)
+        } else {
+            <$t>::from_le_bytes(a)
+        }
+    }};
+}
+
 /// Decode one binary scalar at the start of `b` (which holds at least `ty.size()` bytes) as `f64`.
 #[inline(always)]
 fn decode_f64<const BIG: bool>(ty: Scalar, b: &[u8]) -> f64 {
-    macro_rules! get {
-        ($t:ty, $n:expr) => {{
-            let mut a = [0u8; $n];
-            a.copy_from_slice(&b[..$n]);
-            if BIG {
-                <$t>::from_be_bytes(a)
-            } else {
-                <$t>::from_le_bytes(a)
-            }
-        }};
-    }
     match ty {
         Scalar::I8 => f64::from(b[0] as i8),
         Scalar::U8 => f64::from(b[0]),
-        Scalar::I16 => f64::from(get!(i16, 2)),
-        Scalar::U16 => f64::from(get!(u16, 2)),
-        Scalar::I32 => f64::from(get!(i32, 4)),
-        Scalar::U32 => f64::from(get!(u32, 4)),
-        Scalar::F32 => f64::from(get!(f32, 4)),
-        Scalar::F64 => get!(f64, 8),
+        Scalar::I16 => f64::from(get_be_le!(b, BIG, i16, 2)),
+        Scalar::U16 => f64::from(get_be_le!(b, BIG, u16, 2)),
+        Scalar::I32 => f64::from(get_be_le!(b, BIG, i32, 4)),
+        Scalar::U32 => f64::from(get_be_le!(b, BIG, u32, 4)),
+        Scalar::F32 => f64::from(get_be_le!(b, BIG, f32, 4)),
+        Scalar::F64 => get_be_le!(b, BIG, f64, 8),
     }
 }
 
@@ -548,24 +550,13 @@ fn decode_f64<const BIG: bool>(ty: Scalar, b: &[u8]) -> f64 {
 /// an integer type).
 #[inline(always)]
 fn decode_int<const BIG: bool>(ty: Scalar, b: &[u8]) -> i64 {
-    macro_rules! get {
-        ($t:ty, $n:expr) => {{
-            let mut a = [0u8; $n];
-            a.copy_from_slice(&b[..$n]);
-            if BIG {
-                <$t>::from_be_bytes(a)
-            } else {
-                <$t>::from_le_bytes(a)
-            }
-        }};
-    }
     match ty {
         Scalar::I8 => i64::from(b[0] as i8),
         Scalar::U8 => i64::from(b[0]),
-        Scalar::I16 => i64::from(get!(i16, 2)),
-        Scalar::U16 => i64::from(get!(u16, 2)),
-        Scalar::I32 => i64::from(get!(i32, 4)),
-        Scalar::U32 => i64::from(get!(u32, 4)),
+        Scalar::I16 => i64::from(get_be_le!(b, BIG, i16, 2)),
+        Scalar::U16 => i64::from(get_be_le!(b, BIG, u16, 2)),
+        Scalar::I32 => i64::from(get_be_le!(b, BIG, i32, 4)),
+        Scalar::U32 => i64::from(get_be_le!(b, BIG, u32, 4)),
         // Not reached: the header check admits only integer count and index types.
         Scalar::F32 | Scalar::F64 => decode_f64::<BIG>(ty, b) as i64,
     }
