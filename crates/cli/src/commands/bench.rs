@@ -170,16 +170,10 @@ fn gt_points(args: &Args, shape: &PreparedShape) -> Result<Vec<usize>, CliError>
     }
 }
 
-/// Indices (into the ground-truth points) of the landmarks.
-fn landmark_indices(
-    args: &Args,
-    source: &PreparedShape,
-    points: &[usize],
-) -> Result<Vec<usize>, CliError> {
-    if args.landmarks == 0 {
-        return Ok(Vec::new());
-    }
-    let first = match args.gt.as_str() {
+/// The ground-truth index of the first landmark: the template vertex itself for identity ground truth,
+/// the sample k with `corres/sampleID.vts[k] = template + 1` for `vts`. Read once per run.
+fn first_landmark(args: &Args) -> Result<usize, CliError> {
+    match args.gt.as_str() {
         "vts" => {
             let ids = read_vts(
                 &args.data.join("corres").join("sampleID.vts"),
@@ -192,10 +186,22 @@ fn landmark_indices(
                         "template vertex {} is not among the samples of corres/sampleID.vts",
                         args.landmark_template
                     ))
-                })?
+                })
         }
-        _ => args.landmark_template,
-    };
+        _ => Ok(args.landmark_template),
+    }
+}
+
+/// Indices (into the ground-truth points) of the landmarks: `first`, then farthest points.
+fn landmark_indices(
+    args: &Args,
+    first: usize,
+    source: &PreparedShape,
+    points: &[usize],
+) -> Result<Vec<usize>, CliError> {
+    if args.landmarks == 0 {
+        return Ok(Vec::new());
+    }
     if first >= points.len() {
         return Err(CliError::new(format!(
             "landmark template {} is not a ground-truth point ({} points)",
@@ -229,15 +235,29 @@ struct PairResult {
     seconds: Vec<f64>,
 }
 
-fn run_pair(
-    args: &Args,
-    spec: &PairSpec,
-    shapes: &HashMap<String, PreparedShape>,
-    geodesics: &HashMap<String, HeatGeodesics>,
-    gt: &HashMap<String, Vec<usize>>,
-    methods: &[Box<dyn Method>],
-    options: &PipelineOptions,
-) -> Result<PairResult, CliError> {
+/// What every pair of a run shares, prepared once.
+struct Prepared<'a> {
+    args: &'a Args,
+    /// Ground-truth index of the first landmark.
+    first: usize,
+    shapes: HashMap<String, PreparedShape>,
+    geodesics: HashMap<String, HeatGeodesics>,
+    gt: HashMap<String, Vec<usize>>,
+    methods: &'a [Box<dyn Method>],
+    options: &'a PipelineOptions,
+}
+
+fn run_pair(ctx: &Prepared<'_>, spec: &PairSpec) -> Result<PairResult, CliError> {
+    let Prepared {
+        args,
+        first,
+        shapes,
+        geodesics,
+        gt,
+        methods,
+        options,
+    } = ctx;
+    let first = *first;
     let context =
         |e: CliError| CliError::new(format!("pair {} -> {}: {e}", spec.source, spec.target));
     let source = &shapes[&spec.source];
@@ -250,14 +270,14 @@ fn run_pair(
             pt.len()
         ))));
     }
-    let lm = landmark_indices(args, source, ps).map_err(context)?;
+    let lm = landmark_indices(args, first, source, ps).map_err(context)?;
     let l_target: Vec<usize> = lm.iter().map(|&i| pt[i]).collect();
     let l_source: Vec<usize> = lm.iter().map(|&i| ps[i]).collect();
     // Shape 1 = TARGET, shape 2 = SOURCE: p2p_21 maps source vertices to target vertices.
     let pair = initial_map(target, source, &l_target, &l_source, options).map_err(context)?;
     let mut seconds = Vec::new();
     let mut queries = Vec::new();
-    for m in methods {
+    for m in methods.iter() {
         let t = Instant::now();
         let out = m.run(&pair).map_err(context)?;
         seconds.push(pair.init_seconds + t.elapsed().as_secs_f64());
@@ -293,6 +313,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
         )));
     }
     let mut pairs = read_pairs(&args.pairs)?;
+    let first = if args.landmarks == 0 {
+        0
+    } else {
+        first_landmark(&args)?
+    };
     if let Some(l) = args.limit {
         pairs.truncate(l);
     }
@@ -364,11 +389,20 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
     let bar = ProgressBar::new(pairs.len() as u64).with_style(style);
     bar.set_message("pairs");
+    let ctx = Prepared {
+        args: &args,
+        first,
+        shapes,
+        geodesics,
+        gt,
+        methods: &methods,
+        options: &options,
+    };
     let results: Vec<PairResult> = pool.install(|| {
         pairs
             .par_iter()
             .map(|p| {
-                let r = run_pair(&args, p, &shapes, &geodesics, &gt, &methods, &options);
+                let r = run_pair(&ctx, p);
                 bar.inc(1);
                 r
             })
