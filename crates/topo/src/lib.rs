@@ -1,7 +1,7 @@
 //! # tofu-topo
 //!
 //! The paper's topological optimisation of functions written in a Laplace-Beltrami eigenbasis
-//! (Poulenard, Skraba, Ovsjanikov, SGP 2018, sections 5 and 7.1-7.2):
+//! (Poulenard, Skraba, Ovsjanikov, SGP 2018, sections 5, 6 and 7):
 //!
 //! * [`spectral`] — a function `f = Phi a` on a mesh's edge graph, its persistence diagram and the chain
 //!   rule `dE/da = Phi^T dE/df` that carries a diagram energy's sparse vertex gradient to the
@@ -11,7 +11,13 @@
 //! * [`optimize`] — L-BFGS over the coefficients for any of those energies;
 //! * [`simplify`] — section 7.1: keep only the `k` most prominent maxima of a function;
 //! * [`align`] — section 7.2: deform a function on one shape until its diagram matches the diagram of a
-//!   function on another shape, with no correspondence between the shapes.
+//!   function on another shape, with no correspondence between the shapes;
+//! * [`regions`] — seeds, geodesic Voronoi cells and their indicator coefficients `Phi^T A 1_Omega`;
+//! * [`continuity`] — section 6: `E_persist` (Eq. 11) and `E_cont` (Eq. 10) of a functional map over
+//!   regions, with the exact gradient `dE/dC = sum_r (Phi2^T dE/dg_r) a_r^T`, regions in parallel;
+//! * [`refine`] — sections 7.3 and 7.4: rounds of L-BFGS on the energy (first column of `C` fixed to
+//!   the constant column) and projection `C -> p2p_21 -> C`; `iterations = 0` is the ablation `proj`;
+//! * [`patches`] — a test family of discontinuous maps (ground truth with mirrored or shuffled patches).
 //!
 //! Everything here is independent of files and of the command line.
 //!
@@ -33,9 +39,13 @@
 #![deny(missing_docs)]
 
 pub mod align;
+pub mod continuity;
 pub mod energy;
 pub mod error;
 pub mod optimize;
+pub mod patches;
+pub mod refine;
+pub mod regions;
 pub mod simplify;
 pub mod spectral;
 
