@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The initial functional map: pyFM's own pipeline vs `tofu bench --methods init`, per FAUST pair.
+"""pyFM's own pipeline (init, ICP, ZoomOut) beside `tofu bench --methods init,icp,zoomout`, per FAUST pair.
 
 For each of the first N pairs `SOURCE TARGET` of a pairs file (default the first 10 of
 $TOFU_DATA/faust/pairs_100.txt), pyFM 1.3 (import name pyFM) computes the Nogneng-Ovsjanikov map with
@@ -12,27 +12,32 @@ the settings tofu's `init` method mirrors:
                      #  mesh_WKS: pyFM 1.3.1 cannot parse a single landmark, see pyfm_map)
     model.fit(K=(50, 50), w_descr=1, w_lap=10, w_dcomm=1)         # L-BFGS-B from zeros, factr 1e7
     p2p_21 = model.get_p2p()                                       # for each SOURCE vertex a TARGET vertex
+    p2p_icp = model.get_p2p(FM=model.icp_refine(nit=10))          # --methods icp
+    p2p_zo = model.get_p2p(FM=model.zoomout_refine(nit=50, step=1))  # --methods zoomout: 50 -> 100
 
-The map is written one TARGET vertex per SOURCE vertex line and scored by
-`./target/debug/tofu eval SOURCE TARGET --map FILE` (identity ground truth, every vertex, tofu's
+Each map is written one TARGET vertex per SOURCE vertex line and scored by
+`tofu eval SOURCE TARGET --map FILE` (release build; $TOFU_BIN overrides; identity ground truth, every vertex, tofu's
 geodesic error), so both columns are measured by the same code. Then
-`./target/debug/tofu bench --methods init` runs on the same pairs (its pairs.csv gives our error per
-pair). Prints one table: pair, pyFM error, tofu error, and the means.
+`tofu bench --methods init,icp,zoomout` runs on the same pairs (its pairs.csv gives our error per
+pair and method). Prints one table per method (pair, pyFM error, tofu error), then the means by
+category and the median seconds of each pyFM stage beside ours.
 
 Meshes are loaded by pyFM's TriMesh without rescaling or centring (its defaults); the landmark 4661 is
 the same vertex index on both shapes (FAUST registrations share the template's indexing).
 
-Options: --pairs FILE, --limit N, --k-descr K (pyFM's descriptor eigenpairs, default 128; also
+Options: --pairs FILE, --limit N (0 = all), --methods init[,icp,zoomout] (pyFM's refinements are
+skipped when not asked for), --k-descr K (pyFM's descriptor eigenpairs, default 128; also
 passed to tofu bench as --descriptor-k K), --bench-args "..." (extra arguments for tofu bench; a
 --descriptor-k there overrides the one above), --skip-tofu,
 --dump DIR (save pyFM's intermediates of the first pair as .npy: eigenvalues, descriptors, reduced
 descriptors, taus, the fitted map, for comparison with ours).
 
-Run: cargo build && /work/venv/bin/python bench/fmaps_pipeline.py [--limit 10]
+Run: cargo build --release && /work/venv/bin/python bench/fmaps_pipeline.py --limit 0 --methods init,icp,zoomout
 """
 
 import argparse
 import csv
+import json
 import os
 import subprocess
 import sys
@@ -48,7 +53,7 @@ from pyFM.optimize.weights import canonical_taus, resolvent_mask
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DATA = os.environ.get("TOFU_DATA", os.path.join(ROOT, "..", "shared", "data"))
-TOFU = os.path.join(ROOT, "target", "debug", "tofu")
+TOFU = os.environ.get("TOFU_BIN", os.path.join(ROOT, "target", "release", "tofu"))
 LANDMARK = 4661
 
 
@@ -58,8 +63,8 @@ def read_pairs(path, limit):
         for line in f:
             line = line.split("#", 1)[0].split()
             if len(line) >= 2:
-                pairs.append((line[0], line[1]))
-    return pairs[:limit]
+                pairs.append((line[0], line[1], line[2] if len(line) > 2 else "all"))
+    return pairs[:limit] if limit > 0 else pairs
 
 
 def mesh_path(faust, name):
@@ -70,7 +75,10 @@ def mesh_path(faust, name):
     raise FileNotFoundError(f"no mesh {name}.ply/.off/.obj in {faust}")
 
 
-def pyfm_map(src_path, tgt_path, k_descr, dump=None):
+def pyfm_maps(src_path, tgt_path, k_descr, methods, dump=None):
+    """pyFM's maps for `methods` (a subset of init, icp, zoomout) and the seconds of each stage."""
+    times = {}
+    t0 = time.perf_counter()
     mesh1 = TriMesh.load(tgt_path)  # shape 1 = TARGET
     mesh2 = TriMesh.load(src_path)  # shape 2 = SOURCE
     model = FunctionalMapping(mesh1, mesh2)
@@ -82,8 +90,21 @@ def pyfm_map(src_path, tgt_path, k_descr, dump=None):
     lm = np.array([LANDMARK])
     model.add_descriptors(sg.mesh_WKS(model.mesh1, 20, landmarks=lm, k=k_descr),
                           sg.mesh_WKS(model.mesh2, 20, landmarks=lm, k=k_descr), normalize=True)
+    times["preprocess"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
     model.fit(K=(50, 50), w_descr=1, w_lap=10, w_dcomm=1)
-    p2p_21 = model.get_p2p()  # (n2,): for each SOURCE vertex a TARGET vertex
+    times["fit"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    maps = {"init": model.get_p2p()}  # (n2,): for each SOURCE vertex a TARGET vertex
+    times["p2p"] = time.perf_counter() - t0
+    if "icp" in methods:
+        t0 = time.perf_counter()
+        maps["icp"] = model.get_p2p(FM=model.icp_refine(nit=10))
+        times["icp"] = time.perf_counter() - t0
+    if "zoomout" in methods:
+        t0 = time.perf_counter()
+        maps["zoomout"] = model.get_p2p(FM=model.zoomout_refine(nit=50, step=1))  # 50 -> 100
+        times["zoomout"] = time.perf_counter() - t0
     if dump is not None:
         os.makedirs(dump, exist_ok=True)
         k1, k2 = model.k1, model.k2
@@ -97,9 +118,9 @@ def pyfm_map(src_path, tgt_path, k_descr, dump=None):
                           ("mass1", model.mesh1.A.diagonal()), ("mass2", model.mesh2.A.diagonal()),
                           ("descr1", model.descr1), ("descr2", model.descr2),
                           ("f1", f1), ("f2", f2), ("mask", mask), ("taus", np.array(taus[:3])),
-                          ("fmap_12", model.FM_12), ("p2p_21", p2p_21)]:
+                          ("fmap_12", model.FM_12), ("p2p_21", maps["init"])]:
             np.save(os.path.join(dump, name + ".npy"), np.asarray(arr))
-    return p2p_21
+    return {m: maps[m] for m in methods}, times
 
 
 def tofu_eval(src_path, tgt_path, p2p_21):
@@ -117,60 +138,94 @@ def tofu_eval(src_path, tgt_path, p2p_21):
     raise RuntimeError(f"tofu eval printed no mean error:\n{out}")
 
 
-def tofu_bench(faust, pairs, extra):
+def tofu_bench(faust, pairs, methods, extra):
+    """Our errors per (source, target, method) and the summary of one `tofu bench` run."""
     with tempfile.TemporaryDirectory() as tmp:
         pf = os.path.join(tmp, "pairs.txt")
         with open(pf, "w") as f:
-            f.write("".join(f"{s} {t}\n" for s, t in pairs))
+            f.write("".join(f"{s} {t} {c}\n" for s, t, c in pairs))
         out = os.path.join(tmp, "out")
-        cmd = [TOFU, "bench", "--data", faust, "--pairs", pf, "--methods", "init", "-o", out] + extra
+        cmd = [TOFU, "bench", "--data", faust, "--pairs", pf, "--methods", ",".join(methods),
+               "-o", out] + extra
         print("running:", " ".join(cmd), file=sys.stderr)
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
         errors = {}
         with open(os.path.join(out, "pairs.csv")) as f:
             for row in csv.DictReader(f):
-                if row["method"] == "init":
-                    errors[(row["source"], row["target"])] = float(row["mean_error"])
-        return errors
+                errors[(row["source"], row["target"], row["method"])] = (
+                    float(row["mean_error"]), float(row["seconds"]))
+        with open(os.path.join(out, "summary.json")) as f:
+            summary = json.load(f)
+        return errors, summary
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--pairs", default=os.path.join(DATA, "faust", "pairs_100.txt"))
     ap.add_argument("--limit", type=int, default=10)
+    ap.add_argument("--methods", default="init")
     ap.add_argument("--k-descr", type=int, default=128)
     ap.add_argument("--bench-args", default="")
     ap.add_argument("--skip-tofu", action="store_true")
     ap.add_argument("--dump", default=None)
     args = ap.parse_args()
+    methods = args.methods.split(",")
+    if any(m not in ("init", "icp", "zoomout") for m in methods):
+        print(f"--methods: known are init, icp, zoomout, not {args.methods}")
+        return 1
     faust = os.path.dirname(os.path.abspath(args.pairs))
     if not os.path.exists(args.pairs):
         print(f"missing pairs file {args.pairs}; set $TOFU_DATA")
         return 1
     if not os.path.exists(TOFU):
-        print(f"missing {TOFU}; run `cargo build` first")
+        print(f"missing {TOFU}; run `cargo build --release` first")
         return 1
     pairs = read_pairs(args.pairs, args.limit)
     extra = args.bench_args.split()
     if "--descriptor-k" not in extra:  # the same descriptor eigenpairs as pyFM's k_descr
         extra += ["--descriptor-k", str(args.k_descr)]
-    ours = {} if args.skip_tofu else tofu_bench(faust, pairs, extra)
-    rows = []
-    for i, (s, t) in enumerate(pairs):
+    if args.skip_tofu:
+        ours, summary = {}, {}
+    else:
+        ours, summary = tofu_bench(faust, pairs, methods, extra)
+    rows = []  # (source, target, category, method, pyFM error, our error)
+    times = []
+    for i, (s, t, c) in enumerate(pairs):
         sp, tp = mesh_path(faust, s), mesh_path(faust, t)
-        t0 = time.perf_counter()
-        p2p = pyfm_map(sp, tp, args.k_descr, dump=args.dump if i == 0 else None)
-        secs = time.perf_counter() - t0
-        rows.append((s, t, tofu_eval(sp, tp, p2p), ours.get((s, t), float("nan")), secs))
-        print(f"  {s} -> {t}: pyFM {rows[-1][2]:.4f} ({secs:.1f} s)", file=sys.stderr)
-    print(f"{'source':<12}{'target':<12}{'pyFM':>10}{'tofu':>10}{'tofu/pyFM':>11}")
-    for s, t, e_py, e_us, _ in rows:
-        print(f"{s:<12}{t:<12}{e_py:>10.4f}{e_us:>10.4f}{e_us / e_py:>11.2f}")
-    m_py = float(np.mean([r[2] for r in rows]))
-    m_us = float(np.mean([r[3] for r in rows]))
-    print(f"{'mean':<24}{m_py:>10.4f}{m_us:>10.4f}{m_us / m_py:>11.2f}")
-    print(f"(pyFM 1.3 k_descr={args.k_descr}; tofu bench --methods init {' '.join(extra)}; "
-          f"errors by tofu eval, identity ground truth, all vertices)")
+        maps, secs = pyfm_maps(sp, tp, args.k_descr, methods, dump=args.dump if i == 0 else None)
+        times.append(secs)
+        for m in methods:
+            e_py = tofu_eval(sp, tp, maps[m])
+            e_us = ours.get((s, t, m), (float("nan"), 0.0))[0]
+            rows.append((s, t, c, m, e_py, e_us))
+        print(f"  {i + 1}/{len(pairs)} {s} -> {t}: pyFM "
+              + " ".join(f"{r[3]} {r[4]:.4f}" for r in rows[-len(methods):])
+              + f" ({sum(secs.values()):.1f} s)", file=sys.stderr, flush=True)
+    print(f"{'source':<12}{'target':<12}{'method':<9}{'pyFM':>9}{'tofu':>9}{'tofu/pyFM':>11}")
+    for s, t, _, m, e_py, e_us in rows:
+        print(f"{s:<12}{t:<12}{m:<9}{e_py:>9.4f}{e_us:>9.4f}{e_us / e_py:>11.2f}")
+    cats = ["all"] + sorted({r[2] for r in rows})
+    print(f"\nmean error over {len(pairs)} pairs (every vertex, tofu eval's heat geodesics)")
+    print(f"{'category':<34}{'method':<9}{'pyFM':>9}{'tofu':>9}{'pairs':>7}")
+    for c in cats:
+        for m in methods:
+            sel = [r for r in rows if r[3] == m and (c == "all" or r[2] == c)]
+            print(f"{c:<34}{m:<9}{np.mean([r[4] for r in sel]):>9.4f}"
+                  f"{np.mean([r[5] for r in sel]):>9.4f}{len(sel):>7}")
+    for m in methods:
+        sel = [r for r in rows if r[3] == m]
+        flips_py = sum(r[4] > 0.15 for r in sel)
+        flips_us = sum(r[5] > 0.15 for r in sel)
+        print(f"{m}: maps with mean error > 0.15 (left-right swaps): pyFM {flips_py}, tofu {flips_us}")
+    print("\nmedian seconds per pair (pyFM; run one pair at a time)")
+    for stage in times[0]:
+        print(f"  pyFM {stage:<11}{np.median([t[stage] for t in times]):>8.3f}")
+    if summary:
+        print(f"  tofu bench total {summary['seconds']:.1f} s for {summary['pairs']} pairs "
+              f"(bases {summary.get('basis_seconds_per_shape', float('nan')):.3f} s per shape); "
+              + ", ".join(f"{m} {v['seconds_per_pair']:.3f} s/pair"
+                          for m, v in summary["methods"].items()))
+    print(f"(pyFM 1.3 k_descr={args.k_descr}; tofu bench --methods {args.methods} {' '.join(extra)})")
     return 0
 
 
