@@ -98,9 +98,21 @@ pub struct Pair {
 /// Shape 1 = [`mirror_symmetric`], shape 2 = a perturbed copy (vertex noise of `0.15` mean edge
 /// lengths), bases of `k` functions.
 pub fn pair(subdivisions: usize, k: usize) -> Pair {
+    deformed_pair(subdivisions, k, 0.0)
+}
+
+/// As [`pair`], with shape 2 also deformed non-isometrically by `(x, y, z) -> ((1 + s) x,
+/// y + s x^2, (1 - s / 2) z)` (same vertex order, so the ground truth stays the identity).
+pub fn deformed_pair(subdivisions: usize, k: usize, s: f64) -> Pair {
     let m1 = mirror_symmetric(subdivisions);
     let sym1 = mirror_map(&m1);
-    let m2 = perturbed(&m1, 0.15, 7).unwrap();
+    let bent: Vec<[f64; 3]> = m1
+        .vertices()
+        .iter()
+        .map(|&[x, y, z]| [(1.0 + s) * x, y + s * x * x, (1.0 - 0.5 * s) * z])
+        .collect();
+    let m2 = TriMesh::new(bent, m1.faces().to_vec()).unwrap();
+    let m2 = perturbed(&m2, 0.15, 7).unwrap();
     Pair {
         s1: Shape::new(m1, k),
         s2: Shape::new(m2, k),
