@@ -1,0 +1,203 @@
+//! Plots: persistence diagrams, cumulative geodesic-error curves, energy against iteration.
+//!
+//! Drawn with `plotters` into a bitmap (encoded to PNG with the `image` crate) or an SVG string.
+//! Text in bitmaps is rasterised with `ab_glyph` from DejaVu Sans embedded in the binary (the
+//! `dejavu` crate), never from the machine's fonts: a PNG with labels renders the same on a fresh
+//! machine without fontconfig or any font installed. SVG text names the `sans-serif` family and is
+//! drawn by the viewer.
+//!
+//! Every plot is a plain struct of data and options with the same four outputs: `to_image` (RGBA
+//! [`Image`]), `to_png`, `to_svg` and `write(path)` (PNG or SVG by the file's extension, written
+//! atomically).
+
+pub mod curves;
+pub mod diagram;
+pub mod energy;
+
+pub use curves::{CurveSeries, ErrorCurvePlot};
+pub use diagram::{DiagramPlot, DiagramSeries};
+pub use energy::{EnergyPlot, EnergySeries};
+
+use crate::colormap::Rgb;
+use crate::image::{check_size, Image};
+use crate::RenderError;
+use plotters::style::RGBColor;
+use std::path::Path;
+use std::sync::Once;
+
+/// The file format of a plot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PlotFormat {
+    /// A PNG bitmap.
+    Png,
+    /// An SVG document.
+    Svg,
+}
+
+impl PlotFormat {
+    /// The format named by the file's extension (`.png` or `.svg`, any case).
+    ///
+    /// # Errors
+    /// [`RenderError::InvalidInput`] naming the file for any other extension.
+    pub fn from_path(path: &Path) -> Result<PlotFormat, RenderError> {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .as_deref()
+        {
+            Some("png") => Ok(PlotFormat::Png),
+            Some("svg") => Ok(PlotFormat::Svg),
+            _ => Err(RenderError::invalid(format!(
+                "{}: a plot is written as .png or .svg",
+                path.display()
+            ))),
+        }
+    }
+}
+
+static FONTS: Once = Once::new();
+
+/// Register the embedded DejaVu Sans as plotters' `sans-serif` family (once per process).
+pub(crate) fn register_fonts() {
+    FONTS.call_once(|| {
+        // Registration only fails for bytes that are not a font; these are DejaVu's own files, and a
+        // failure would surface as a plot error when text is drawn.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            plotters::style::FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            plotters::style::FontStyle::Bold,
+            dejavu::sans::bold(),
+        );
+    });
+}
+
+pub(crate) fn rgb(c: Rgb) -> RGBColor {
+    RGBColor(c[0], c[1], c[2])
+}
+
+pub(crate) fn plot_err<E: std::fmt::Display>(e: E) -> RenderError {
+    RenderError::Plot(e.to_string())
+}
+
+/// Draw with `draw` into an RGB bitmap of `width x height` and return it as an opaque [`Image`].
+pub(crate) fn bitmap<F>(width: u32, height: u32, draw: F) -> Result<Image, RenderError>
+where
+    F: FnOnce(
+        plotters::drawing::DrawingArea<plotters::backend::BitMapBackend<'_>, plotters::coord::Shift>,
+    ) -> Result<(), RenderError>,
+{
+    use plotters::prelude::IntoDrawingArea;
+    check_size(width, height)?;
+    register_fonts();
+    let mut buf = vec![255u8; width as usize * height as usize * 3];
+    {
+        let root = plotters::backend::BitMapBackend::with_buffer(&mut buf, (width, height))
+            .into_drawing_area();
+        draw(root)?;
+    }
+    let pixels = buf
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2], 255])
+        .collect();
+    Image::from_pixels(width, height, pixels)
+}
+
+/// Draw with `draw` into an SVG document of `width x height`.
+pub(crate) fn svg<F>(width: u32, height: u32, draw: F) -> Result<String, RenderError>
+where
+    F: FnOnce(
+        plotters::drawing::DrawingArea<plotters::backend::SVGBackend<'_>, plotters::coord::Shift>,
+    ) -> Result<(), RenderError>,
+{
+    use plotters::prelude::IntoDrawingArea;
+    check_size(width, height)?;
+    register_fonts();
+    let mut s = String::new();
+    {
+        let root =
+            plotters::backend::SVGBackend::with_string(&mut s, (width, height)).into_drawing_area();
+        draw(root)?;
+    }
+    Ok(s)
+}
+
+/// Give a plot struct with `width`, `height` fields and a generic `draw` method the four outputs.
+macro_rules! plot_outputs {
+    ($t:ty) => {
+        impl $t {
+            /// The plot as an opaque RGBA image of `width x height` pixels.
+            ///
+            /// # Errors
+            /// [`RenderError::InvalidInput`] for bad data or size, [`RenderError::Plot`] if drawing fails.
+            pub fn to_image(&self) -> Result<$crate::Image, $crate::RenderError> {
+                $crate::plot::bitmap(self.width, self.height, |root| self.draw(root))
+            }
+
+            /// The plot as PNG bytes.
+            ///
+            /// # Errors
+            /// As [`Self::to_image`], and [`RenderError::Encode`].
+            pub fn to_png(&self) -> Result<Vec<u8>, $crate::RenderError> {
+                self.to_image()?.to_png()
+            }
+
+            /// The plot as an SVG document.
+            ///
+            /// # Errors
+            /// As [`Self::to_image`].
+            pub fn to_svg(&self) -> Result<String, $crate::RenderError> {
+                $crate::plot::svg(self.width, self.height, |root| self.draw(root))
+            }
+
+            /// Write the plot to `path` as PNG or SVG (by its extension), atomically.
+            ///
+            /// # Errors
+            /// [`RenderError::InvalidInput`] for another extension, as [`Self::to_image`], and
+            /// [`RenderError::Io`].
+            pub fn write(&self, path: &std::path::Path) -> Result<(), $crate::RenderError> {
+                let bytes = match $crate::plot::PlotFormat::from_path(path)? {
+                    $crate::plot::PlotFormat::Png => self.to_png()?,
+                    $crate::plot::PlotFormat::Svg => self.to_svg()?.into_bytes(),
+                };
+                $crate::io::write_atomic(path, &bytes)
+            }
+        }
+    };
+}
+pub(crate) use plot_outputs;
+
+/// `[lo, hi]` padded by `pad` of its width (a zero-width range becomes `[v - 0.5, v + 0.5]`).
+pub(crate) fn padded(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
+    if hi > lo {
+        let p = (hi - lo) * pad;
+        (lo - p, hi + p)
+    } else {
+        (lo - 0.5, lo + 0.5)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formats_by_extension() {
+        assert_eq!(
+            PlotFormat::from_path(Path::new("a/b.PNG")).unwrap(),
+            PlotFormat::Png
+        );
+        assert_eq!(
+            PlotFormat::from_path(Path::new("b.svg")).unwrap(),
+            PlotFormat::Svg
+        );
+        assert!(PlotFormat::from_path(Path::new("b.jpg")).is_err());
+        assert!(PlotFormat::from_path(Path::new("b")).is_err());
+        assert_eq!(padded(0.0, 1.0, 0.1), (-0.1, 1.1));
+        assert_eq!(padded(2.0, 2.0, 0.1), (1.5, 2.5));
+    }
+}
