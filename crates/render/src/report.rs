@@ -236,8 +236,13 @@ impl Report {
                             Some(i) => &svg[i..],
                             None => svg.as_str(),
                         };
+                        // Inline SVG in HTML needs no namespace declaration; leaving it out keeps
+                        // the file free of any URL.
+                        let body = body
+                            .replace(" xmlns=\"http://www.w3.org/2000/svg\"", "")
+                            .replace(" xmlns:xlink=\"http://www.w3.org/1999/xlink\"", "");
                         h.push_str("<figure>");
-                        h.push_str(body);
+                        h.push_str(&body);
                         h.push_str("</figure>\n");
                     }
                     Block::Table { header, rows } => {
