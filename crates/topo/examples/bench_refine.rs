@@ -4,6 +4,14 @@
 //! cargo run --release -p tofu-topo --example bench_refine -- [DATA_DIR] [ROUNDS] [SRC] [DST]
 //! ```
 //!
+//! or, over the first `N` pairs of `DATA_DIR/pairs_100.txt`, mean errors of `init`, `proj` and the
+//! listed variants (`topo`, `both`, `cont`, `target`, `data:W`, `it:N`, comma-separated):
+//!
+//! ```text
+//! cargo run --release -p tofu-topo --example bench_refine -- --pairs N [VARIANTS] [ROUNDS] [SEED]
+//! ```
+//!
+//! (the data directory of `--pairs` is `$TOFU_FAUST`, default `/work/shared/data/faust`).
 //! `DATA_DIR` defaults to `/work/shared/data/faust`, `ROUNDS` to 5, the pair to `tr_reg_000`
 //! (shape 1) and `tr_reg_001` (shape 2). The initial map is the descriptor solve of the fmaps crate
 //! (WKS + wave kernel map of vertex 4661 from 50 eigenpairs, k = 50, constant column fixed). Prints
@@ -22,31 +30,28 @@ use tofu_geometry::eigen::{laplace_beltrami_basis, EigenOptions};
 use tofu_geometry::geodesic::HeatGeodesics;
 use tofu_geometry::io::read_mesh;
 use tofu_persistence::Graph;
-use tofu_topo::refine::{refine_74, RefineOptions, RefinePair, Refinement, PAPER_74_REGIONS};
+use tofu_topo::continuity::MapEnergy;
+use tofu_topo::refine::{
+    refine_74, Carrier, DataTerm, RefineOptions, RefinePair, Refinement, PAPER_74_REGIONS,
+};
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args: Vec<String> = std::env::args().collect();
-    let dir = PathBuf::from(
-        args.get(1)
-            .map_or("/work/shared/data/faust", |s| s.as_str()),
-    );
-    let rounds: usize = args.get(2).map_or(Ok(5), |s| s.parse())?;
-    let src = args.get(3).map_or("tr_reg_000", |s| s.as_str());
-    let dst = args.get(4).map_or("tr_reg_001", |s| s.as_str());
-    let p1 = dir.join(format!("{src}.ply"));
-    let p2 = dir.join(format!("{dst}.ply"));
-    if !p1.exists() || !p2.exists() {
-        println!(
-            "{{\"skipped\": \"data absent: {} or {}\"}}",
-            p1.display(),
-            p2.display()
-        );
-        return Ok(());
-    }
-    let k = 50;
-    let t = Instant::now();
-    let m1 = read_mesh(&p1)?;
-    let m2 = read_mesh(&p2)?;
+type Res<T> = Result<T, Box<dyn std::error::Error>>;
+
+struct Prepared {
+    m1: tofu_geometry::TriMesh,
+    b1: tofu_geometry::eigen::Eigenbasis,
+    b2: tofu_geometry::eigen::Eigenbasis,
+    g1: Graph,
+    g2: Graph,
+    h1: HeatGeodesics,
+    h2: HeatGeodesics,
+    desc: Descriptors,
+    c0: faer::Mat<f64>,
+}
+
+fn prepare(p1: &std::path::Path, p2: &std::path::Path, k: usize) -> Res<Prepared> {
+    let m1 = read_mesh(p1)?;
+    let m2 = read_mesh(p2)?;
     let b1 = laplace_beltrami_basis(&m1, k, &EigenOptions::default())?;
     let b2 = laplace_beltrami_basis(&m2, k, &EigenOptions::default())?;
     let g1 = Graph::from_edges(m1.n_vertices(), &m1.edges())?;
@@ -67,14 +72,189 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..SolveOptions::default()
     };
     let c0 = fmap_12_from_descriptors(&b1, &b2, &desc, &sopt)?;
+    Ok(Prepared {
+        m1,
+        b1,
+        b2,
+        g1,
+        g2,
+        h1,
+        h2,
+        desc,
+        c0,
+    })
+}
+
+fn variant(name: &str, p: &Prepared, k: usize, seed: u64) -> Res<RefineOptions> {
+    let base = RefineOptions {
+        seed,
+        ..RefineOptions::default()
+    };
+    Ok(match name {
+        "topo" => base,
+        "proj" => base.projection_only(),
+        "both" => RefineOptions {
+            carrier: Carrier::Both,
+            ..base
+        },
+        "target" => RefineOptions {
+            carrier: Carrier::Target,
+            ..base
+        },
+        "cont" => RefineOptions {
+            energy: MapEnergy::Cont,
+            ..base
+        },
+        _ if name.starts_with("data:") => {
+            let w: f64 = name[5..].parse()?;
+            RefineOptions {
+                data: Some(DataTerm::from_descriptors(
+                    w,
+                    &p.b1,
+                    p.desc.d1.as_ref(),
+                    k,
+                    &p.b2,
+                    p.desc.d2.as_ref(),
+                    k,
+                )?),
+                iterations: 40,
+                ..base
+            }
+        }
+        _ if name.starts_with("it:") => RefineOptions {
+            iterations: name[3..].parse()?,
+            ..base
+        },
+        _ => return Err(format!("unknown variant {name}").into()),
+    })
+}
+
+fn pairs_mode(dir: &std::path::Path, args: &[String]) -> Res<()> {
+    let n_pairs: usize = args.first().map_or(Ok(5), |s| s.parse())?;
+    let variants: Vec<String> = args
+        .get(1)
+        .map_or("proj,topo", |s| s.as_str())
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rounds: usize = args.get(2).map_or(Ok(5), |s| s.parse())?;
+    let seed: u64 = args.get(3).map_or(Ok(0), |s| s.parse())?;
+    let list = dir.join("pairs_100.txt");
+    if !list.exists() {
+        println!("{{\"skipped\": \"data absent: {}\"}}", list.display());
+        return Ok(());
+    }
+    let text = std::fs::read_to_string(&list)?;
+    let pairs: Vec<(String, String)> = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| {
+            let mut w = l.split_whitespace();
+            (
+                w.next().unwrap_or("").to_string(),
+                w.next().unwrap_or("").to_string(),
+            )
+        })
+        .take(n_pairs)
+        .collect();
+    let k = 50;
+    let mut sums = vec![0.0; variants.len() + 1];
+    for (a, b) in &pairs {
+        let p = prepare(
+            &dir.join(format!("{a}.ply")),
+            &dir.join(format!("{b}.ply")),
+            k,
+        )?;
+        let pair = RefinePair::new(&p.b1, &p.g1, &p.h1, &p.b2, &p.g2, &p.h2, k, k)?;
+        let gt: Vec<usize> = (0..p.b2.n()).collect();
+        let err = |p2p: &[usize]| -> Res<f64> {
+            Ok(mean(&geodesic_errors(&p.h1, p.m1.area(), p2p, &gt)?))
+        };
+        let mut line = format!("{{\"pair\": \"{a} {b}\"");
+        let mut init = None;
+        for (i, v) in variants.iter().enumerate() {
+            let opts = variant(v, &p, k, seed)?;
+            let t = Instant::now();
+            let r = refine_74(&pair, p.c0.as_ref(), rounds, PAPER_74_REGIONS, &opts)?;
+            let secs = t.elapsed().as_secs_f64();
+            if init.is_none() {
+                init = Some(err(&r.initial_p2p_21)?);
+            }
+            let e = err(&r.p2p_21)?;
+            sums[i + 1] += e / pairs.len() as f64;
+            let moved: f64 =
+                r.rounds.iter().map(|l| l.moved_fraction).sum::<f64>() / rounds.max(1) as f64;
+            let reduction: f64 = r
+                .rounds
+                .iter()
+                .map(|l| 1.0 - l.energy_after / l.energy_before.max(1e-300))
+                .sum::<f64>()
+                / rounds.max(1) as f64;
+            line.push_str(&format!(
+                ", \"{v}\": {e:.5}, \"{v}_seconds\": {secs:.3}, \"{v}_moved\": {moved:.3}, \"{v}_energy_reduction\": {reduction:.3}"
+            ));
+        }
+        let init = init.unwrap_or(f64::NAN);
+        sums[0] += init / pairs.len() as f64;
+        println!("{line}, \"init\": {init:.5}}}");
+    }
+    let mut summary = format!(
+        "{{\"summary\": true, \"pairs\": {}, \"rounds\": {rounds}, \"seed\": {seed}, \"init\": {:.5}",
+        pairs.len(),
+        sums[0]
+    );
+    for (i, v) in variants.iter().enumerate() {
+        summary.push_str(&format!(", \"{v}\": {:.5}", sums[i + 1]));
+    }
+    println!("{summary}}}");
+    Ok(())
+}
+
+fn main() -> Res<()> {
+    let args: Vec<String> = std::env::args().collect();
+    if args.get(1).map(String::as_str) == Some("--pairs") {
+        let dir = std::env::var("TOFU_FAUST").unwrap_or_else(|_| "/work/shared/data/faust".into());
+        return pairs_mode(std::path::Path::new(&dir), &args[2..]);
+    }
+    let dir = PathBuf::from(
+        args.get(1)
+            .map_or("/work/shared/data/faust", |s| s.as_str()),
+    );
+    let rounds: usize = args.get(2).map_or(Ok(5), |s| s.parse())?;
+    let src = args.get(3).map_or("tr_reg_000", |s| s.as_str());
+    let dst = args.get(4).map_or("tr_reg_001", |s| s.as_str());
+    let p1 = dir.join(format!("{src}.ply"));
+    let p2 = dir.join(format!("{dst}.ply"));
+    if !p1.exists() || !p2.exists() {
+        println!(
+            "{{\"skipped\": \"data absent: {} or {}\"}}",
+            p1.display(),
+            p2.display()
+        );
+        return Ok(());
+    }
+    let k = 50;
+    let t = Instant::now();
+    let prep = prepare(&p1, &p2, k)?;
+    let Prepared {
+        m1,
+        b1,
+        b2,
+        g1,
+        g2,
+        h1,
+        h2,
+        c0,
+        ..
+    } = &prep;
     let setup = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let pair = RefinePair::new(&b1, &g1, &h1, &b2, &g2, &h2, k, k)?;
+    let pair = RefinePair::new(b1, g1, h1, b2, g2, h2, k, k)?;
     let pair_seconds = t.elapsed().as_secs_f64();
     // FAUST registrations share their vertex order: the ground truth is the identity.
-    let gt: Vec<usize> = (0..m2.n_vertices()).collect();
+    let gt: Vec<usize> = (0..b2.n()).collect();
     let err = |p2p: &[usize]| -> Result<f64, Box<dyn std::error::Error>> {
-        Ok(mean(&geodesic_errors(&h1, m1.area(), p2p, &gt)?))
+        Ok(mean(&geodesic_errors(h1, m1.area(), p2p, &gt)?))
     };
     let options = RefineOptions::default();
     let mut results: Vec<(&str, Refinement)> = Vec::new();
@@ -114,10 +294,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     // Reference timings: the fmaps crate's conversion and the dense (brute-force floor) search.
     let t = Instant::now();
-    let p_init = p2p_21_from_fmap_12(c0.as_ref(), &b1, &b2)?;
+    let p_init = p2p_21_from_fmap_12(c0.as_ref(), b1, b2)?;
     let fmaps_conv = t.elapsed().as_secs_f64();
     let t = Instant::now();
-    let _ = fmap_12_from_p2p_21(&p_init, &b1, &b2, k, k)?;
+    let _ = fmap_12_from_p2p_21(&p_init, b1, b2, k, k)?;
     let fmaps_back = t.elapsed().as_secs_f64();
     let mut emb = faer::Mat::zeros(m1.n_vertices(), k);
     faer::linalg::matmul::matmul(
@@ -142,7 +322,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
          \"fmaps_fmap_from_p2p_seconds\": {fmaps_back:.4}, \"dense_nearest_seconds\": {dense:.4}, \
          \"error_init\": {e_init:.5}{errs}}}",
         m1.n_vertices(),
-        m2.n_vertices(),
+        b2.n(),
         rayon::current_num_threads()
     );
     Ok(())
