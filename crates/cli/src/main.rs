@@ -51,6 +51,8 @@ enum Command {
     Eval(commands::eval::Args),
     /// Map and evaluate every pair of a benchmark with several methods.
     Bench(commands::bench::Args),
+    /// Draw a mesh to PNG: plain, coloured by a function, or with a texture pulled back through a map.
+    Render(commands::render::Args),
 }
 
 fn main() -> ExitCode {
@@ -67,6 +69,7 @@ fn main() -> ExitCode {
         Command::Match(a) => commands::match_cmd::run(a),
         Command::Eval(a) => commands::eval::run(a),
         Command::Bench(a) => commands::bench::run(a),
+        Command::Render(a) => commands::render::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -130,6 +130,27 @@ impl Image {
         Ok(out)
     }
 
+    /// Images one above the other, top to bottom, left-aligned, on `background`; the result is
+    /// `max(width) x sum(height)`.
+    ///
+    /// # Errors
+    /// [`RenderError::InvalidInput`] if `images` is empty or the total height exceeds [`MAX_SIDE`].
+    pub fn vstack(images: &[Image], background: [u8; 4]) -> Result<Image, RenderError> {
+        if images.is_empty() {
+            return Err(RenderError::invalid("no images to stack"));
+        }
+        let h: u64 = images.iter().map(|i| i.height as u64).sum();
+        let w = images.iter().map(|i| i.width).max().unwrap_or(1);
+        let h = u32::try_from(h).unwrap_or(u32::MAX);
+        let mut out = Image::filled(w, h, background)?;
+        let mut y = 0;
+        for im in images {
+            out.draw_over(im, 0, y);
+            y += im.height;
+        }
+        Ok(out)
+    }
+
     /// The PNG encoding (8-bit RGBA).
     ///
     /// # Errors
@@ -217,6 +238,14 @@ mod tests {
         assert_eq!(s.get(0, 3), Some([255, 255, 255, 255]));
         assert_eq!(s.get(4, 3), Some([0, 255, 0, 255]));
         assert_eq!(s.get(5, 0), None);
+        let v = Image::vstack(
+            &[s.clone(), Image::filled(1, 1, [0, 0, 0, 255]).unwrap()],
+            [9; 4],
+        )
+        .unwrap();
+        assert_eq!((v.width(), v.height()), (5, 5));
+        assert_eq!(v.get(0, 4), Some([0, 0, 0, 255]));
+        assert_eq!(v.get(1, 4), Some([9; 4]));
         assert!(Image::filled(0, 3, [0; 4]).is_err());
         assert!(Image::from_pixels(2, 2, vec![[0; 4]; 3]).is_err());
         assert!(Image::from_png(b"not a png").is_err());

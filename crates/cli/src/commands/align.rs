@@ -1,4 +1,5 @@
-//! `tofu align MESH1 FUNCTION1 MESH2 FUNCTION2 [--distance bottleneck|w2] [-k 40] -o OUT.txt`.
+//! `tofu align MESH1 FUNCTION1 MESH2 FUNCTION2 [--distance bottleneck|w2] [-k 40] -o OUT.txt
+//! [--render FILE.png]`.
 
 use super::simplify::{print_report, write_diagrams};
 use crate::error::CliError;
@@ -44,6 +45,10 @@ pub struct Args {
     /// and the target as PREFIX_target.csv.
     #[arg(long, value_name = "PREFIX")]
     diagrams: Option<PathBuf>,
+    /// Also draw FUNCTION1 on MESH1 and FUNCTION2 before and after on MESH2, the target diagram with
+    /// both of FUNCTION2's, and the energy, as PNG.
+    #[arg(long, value_name = "FILE.png")]
+    render: Option<PathBuf>,
 }
 
 /// Run the alignment and report it.
@@ -57,6 +62,9 @@ pub fn run(a: Args) -> Result<(), CliError> {
             )))
         }
     };
+    if let Some(p) = &a.render {
+        super::render::check_png(p)?;
+    }
     let spec1 = FunctionSpec::parse(&a.function1)?;
     let spec2 = FunctionSpec::parse(&a.function2)?;
     let mut s1 = Shape::load(&a.mesh1)?;
@@ -96,5 +104,21 @@ pub fn run(a: Args) -> Result<(), CliError> {
     print_report(&a.distance, &r);
     println!("bottleneck distance to the target: {before:.6e} -> {after:.6e}");
     println!("wrote {}", a.output.display());
+    if let Some(p) = &a.render {
+        super::render::optimization_figure(
+            &[
+                ("target: function 1", &s1.mesh, &f1),
+                ("function 2 before", &s2.mesh, &r.function_before),
+                ("function 2 aligned", &s2.mesh, &r.function),
+            ],
+            &[
+                ("target", &target),
+                ("before", &r.diagram_before),
+                ("after", &r.diagram_after),
+            ],
+            &super::simplify::energy_history(&r),
+            p,
+        )?;
+    }
     Ok(())
 }

@@ -1,4 +1,4 @@
-//! `tofu eval SOURCE TARGET --map FILE [--gt identity|FILE] [--curve OUT.csv]`.
+//! `tofu eval SOURCE TARGET --map FILE [--gt identity|FILE] [--curve OUT.csv] [--plot FILE.png|svg]`.
 
 use crate::error::CliError;
 use crate::files::write_atomic;
@@ -26,6 +26,9 @@ pub struct Args {
     /// Write the cumulative error curve (threshold,fraction) as CSV.
     #[arg(long)]
     curve: Option<PathBuf>,
+    /// Draw the cumulative error curve (thresholds 0 to 0.25) as a PNG or SVG plot.
+    #[arg(long, value_name = "FILE.png|svg")]
+    plot: Option<PathBuf>,
 }
 
 /// Read one vertex index per line, checking the count and the range.
@@ -73,6 +76,9 @@ pub fn read_vertex_map(
 
 /// Evaluate the map and print its mean error.
 pub fn run(a: Args) -> Result<(), CliError> {
+    if let Some(p) = &a.plot {
+        super::render::check_plot(p)?;
+    }
     let s = tofu_geometry::io::read_mesh(&a.source)?;
     let t = tofu_geometry::io::read_mesh(&a.target)?;
     let (ns, nt) = (s.n_vertices(), t.n_vertices());
@@ -99,5 +105,20 @@ pub fn run(a: Args) -> Result<(), CliError> {
         write_atomic(p, s.as_bytes())?;
     }
     println!("mean error: {}", mean(&errors));
+    if let Some(p) = &a.plot {
+        let th = default_thresholds();
+        let c = cumulative_curve(&errors, &th);
+        let name = a
+            .map
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "map".into());
+        let label = format!("{name} (mean {:.4})", mean(&errors));
+        tofu_render::ErrorCurvePlot::new(vec![tofu_render::CurveSeries::new(label, th, c)])
+            .with_title("cumulative geodesic error")
+            .write(p)
+            .map_err(super::render::render_err)?;
+        println!("wrote {}", p.display());
+    }
     Ok(())
 }

@@ -10,6 +10,7 @@ pub mod eval;
 pub mod info;
 pub mod match_cmd;
 pub mod persistence;
+pub mod render;
 pub mod simplify;
 
 use tofu_persistence::Diagram;

@@ -1,4 +1,5 @@
-//! `tofu persistence MESH (--function FILE | --hks T) [--sublevel] [-o DIAGRAM.csv] [--json]`.
+//! `tofu persistence MESH (--function FILE | --hks T) [--sublevel] [-o DIAGRAM.csv] [--json]
+//! [--plot FILE.png|svg]`.
 
 use crate::error::CliError;
 use crate::files::{diagram_csv, write_atomic};
@@ -29,11 +30,17 @@ pub struct Args {
     /// Print JSON instead of CSV.
     #[arg(long)]
     json: bool,
+    /// Also draw the diagram (birth on x, death on y) as a PNG or SVG plot.
+    #[arg(long, value_name = "FILE.png|svg")]
+    plot: Option<PathBuf>,
 }
 
 /// Compute and print or write the diagram.
 pub fn run(a: Args) -> Result<(), CliError> {
     let spec = a.function.spec()?;
+    if let Some(p) = &a.plot {
+        super::render::check_plot(p)?;
+    }
     let mut shape = Shape::load(&a.mesh)?;
     let f = shape.function(&spec, a.function.hks_k)?;
     let options = PersistenceOptions {
@@ -86,6 +93,23 @@ pub fn run(a: Args) -> Result<(), CliError> {
             );
         }
         None => print!("{text}"),
+    }
+    if let Some(p) = &a.plot {
+        let name = a
+            .mesh
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let label = if a.sublevel {
+            "sub-level"
+        } else {
+            "super-level"
+        };
+        tofu_render::DiagramPlot::new(vec![tofu_render::DiagramSeries::from_diagram(label, &d)])
+            .with_title(format!("persistence diagram of {name}"))
+            .write(p)
+            .map_err(super::render::render_err)?;
+        eprintln!("wrote {}", p.display());
     }
     Ok(())
 }

@@ -1,4 +1,4 @@
-//! `tofu simplify MESH (--function FILE | --hks T) [--keep 1] [-k 40] -o OUT.txt`.
+//! `tofu simplify MESH (--function FILE | --hks T) [--keep 1] [-k 40] -o OUT.txt [--render FILE.png]`.
 
 use super::describe_diagram;
 use crate::error::CliError;
@@ -31,11 +31,17 @@ pub struct Args {
     /// Also write the diagrams before and after as PREFIX_before.csv and PREFIX_after.csv.
     #[arg(long, value_name = "PREFIX")]
     diagrams: Option<PathBuf>,
+    /// Also draw the function before and after on the mesh, their diagrams and the energy, as PNG.
+    #[arg(long, value_name = "FILE.png")]
+    render: Option<PathBuf>,
 }
 
 /// Run the simplification and report it.
 pub fn run(a: Args) -> Result<(), CliError> {
     let spec = a.function.spec()?;
+    if let Some(p) = &a.render {
+        super::render::check_png(p)?;
+    }
     let mut shape = Shape::load(&a.mesh)?;
     let f = shape.function(&spec, a.function.hks_k)?;
     let mut options = SimplifyOptions {
@@ -53,7 +59,23 @@ pub fn run(a: Args) -> Result<(), CliError> {
     }
     print_report("Pers_k", &r);
     println!("wrote {}", a.output.display());
+    if let Some(p) = &a.render {
+        super::render::optimization_figure(
+            &[
+                ("function before", &shape.mesh, &r.function_before),
+                ("simplified", &shape.mesh, &r.function),
+            ],
+            &[("before", &r.diagram_before), ("after", &r.diagram_after)],
+            &energy_history(&r),
+            p,
+        )?;
+    }
     Ok(())
+}
+
+/// The energy at every iteration of the optimiser's log.
+pub fn energy_history(r: &BasisOptimization) -> Vec<f64> {
+    r.report.history.iter().map(|h| h.energy).collect()
 }
 
 /// Write PREFIX_before.csv and PREFIX_after.csv.

@@ -242,7 +242,15 @@ pub(crate) fn format_tick(v: f64) -> String {
     }
     let a = v.abs();
     if !(1e-3..1e5).contains(&a) {
-        return format!("{v:.1e}");
+        // `1e-7` for a power of ten (log axes), `2.5e-7` otherwise.
+        let short = format!("{v:.0e}");
+        let long = format!("{v:.1e}");
+        let back: f64 = short.parse().unwrap_or(f64::NAN);
+        return if ((back - v) / v).abs() < 1e-6 {
+            short
+        } else {
+            long
+        };
     }
     let digits = (3 - a.log10().floor() as i32 - 1).clamp(0, 6) as usize;
     let s = format!("{v:.digits$}");
@@ -264,6 +272,8 @@ mod tests {
         assert_eq!(format_tick(1.5), "1.5");
         assert_eq!(format_tick(120.0), "120");
         assert_eq!(format_tick(-0.125), "-0.125");
-        assert_eq!(format_tick(2.0e-5), "2.0e-5");
+        assert_eq!(format_tick(2.0e-5), "2e-5");
+        assert_eq!(format_tick(2.5e-5), "2.5e-5");
+        assert_eq!(format_tick(1e-11), "1e-11");
     }
 }

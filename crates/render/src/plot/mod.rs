@@ -171,6 +171,35 @@ macro_rules! plot_outputs {
 }
 pub(crate) use plot_outputs;
 
+/// A `width x height` white image with `text` centred in it, drawn from the embedded font at
+/// `font_size` pixels: a title to put above a rendered panel with [`Image::vstack`].
+///
+/// # Errors
+/// [`RenderError::InvalidInput`] for a bad size, [`RenderError::Plot`] if drawing fails.
+pub fn text_image(
+    text: &str,
+    width: u32,
+    height: u32,
+    font_size: f64,
+) -> Result<Image, RenderError> {
+    use plotters::prelude::*;
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    if !(font_size.is_finite() && font_size > 0.0) {
+        return Err(RenderError::invalid(format!(
+            "font size {font_size} must be > 0"
+        )));
+    }
+    bitmap(width, height, |root| {
+        root.fill(&WHITE).map_err(plot_err)?;
+        let style = TextStyle::from(("sans-serif", font_size).into_font())
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Center, VPos::Center));
+        root.draw_text(text, &style, (width as i32 / 2, height as i32 / 2))
+            .map_err(plot_err)?;
+        root.present().map_err(plot_err)
+    })
+}
+
 /// `[lo, hi]` padded by `pad` of its width (a zero-width range becomes `[v - 0.5, v + 0.5]`).
 pub(crate) fn padded(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
     if hi > lo {
@@ -199,5 +228,9 @@ mod tests {
         assert!(PlotFormat::from_path(Path::new("b")).is_err());
         assert_eq!(padded(0.0, 1.0, 0.1), (-0.1, 1.1));
         assert_eq!(padded(2.0, 2.0, 0.1), (1.5, 2.5));
+        let t = text_image("f before", 200, 30, 18.0).unwrap();
+        assert!(t.pixels().iter().filter(|p| p[0] < 128).count() > 20);
+        assert_eq!(t.get(2, 2), Some([255; 4]));
+        assert!(text_image("x", 10, 10, 0.0).is_err());
     }
 }
