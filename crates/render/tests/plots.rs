@@ -195,3 +195,54 @@ fn energy_plots_linear_and_log() {
         .to_string()
         .contains("iteration 1"));
 }
+
+mod robustness {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn value() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            -10.0f64..10.0,
+            Just(0.0),
+            Just(1e300),
+            Just(-1e300),
+            Just(1e-300),
+            Just(f64::NEG_INFINITY),
+            Just(f64::INFINITY),
+            Just(f64::NAN),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(40))]
+        /// Whatever the data and size, a plot is drawn or refused with an error, never a panic.
+        #[test]
+        fn plots_never_panic(
+            pts in prop::collection::vec((value(), value()), 0..12),
+            w in 0u32..700,
+            h in 0u32..500,
+            log in any::<bool>(),
+        ) {
+            let coords: Vec<[f64; 2]> = pts.iter().map(|&(a, b)| [a, b]).collect();
+            let d = DiagramPlot { width: w, height: h, ..DiagramPlot::new(vec![DiagramSeries::from_coordinates("d", &coords)]) };
+            let _ = d.to_image();
+            let _ = d.to_svg();
+            let ys: Vec<f64> = pts.iter().map(|p| p.1).collect();
+            let xs: Vec<f64> = (0..ys.len()).map(|i| i as f64 * 0.02).collect();
+            let c = ErrorCurvePlot { width: w, height: h, ..ErrorCurvePlot::new(vec![CurveSeries::new("c", xs, ys.clone())]) };
+            let _ = c.to_image();
+            let e = EnergyPlot { width: w, height: h, log_y: log, ..EnergyPlot::new(vec![EnergySeries::new("e", ys)]) };
+            let _ = e.to_image();
+        }
+    }
+
+    #[test]
+    fn small_plots_are_refused() {
+        let d = DiagramPlot {
+            width: 100,
+            height: 100,
+            ..DiagramPlot::new(vec![])
+        };
+        assert!(d.to_image().unwrap_err().to_string().contains("at least"));
+    }
+}

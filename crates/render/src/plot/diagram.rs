@@ -122,7 +122,9 @@ impl DiagramPlot {
         if lo > hi {
             (lo, hi) = (0.0, 1.0);
         }
-        Ok((padded(lo, hi, 0.08), below >= above))
+        let (lo, hi) = padded(lo, hi, 0.08);
+        crate::plot::check_range(lo, hi, "persistence diagram")?;
+        Ok(((lo, hi), below >= above))
     }
 
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), RenderError> {

@@ -116,6 +116,7 @@ impl EnergyPlot {
 
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), RenderError> {
         let (pts, n_max, (lo, hi)) = self.points()?;
+        crate::plot::check_range(lo, hi, "energy plot")?;
         root.fill(&WHITE).map_err(plot_err)?;
         let mut builder = ChartBuilder::on(&root);
         builder

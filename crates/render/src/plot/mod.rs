@@ -84,8 +84,45 @@ pub(crate) fn plot_err<E: std::fmt::Display>(e: E) -> RenderError {
     RenderError::Plot(e.to_string())
 }
 
+/// Smallest plot accepted (pixels): below it the axes, labels and legend do not fit.
+pub const MIN_PLOT_SIZE: (u32, u32) = (160, 120);
+
+fn check_plot_size(width: u32, height: u32) -> Result<(), RenderError> {
+    check_size(width, height)?;
+    if width < MIN_PLOT_SIZE.0 || height < MIN_PLOT_SIZE.1 {
+        return Err(RenderError::invalid(format!(
+            "plot size {width} x {height}: a plot needs at least {} x {} pixels",
+            MIN_PLOT_SIZE.0, MIN_PLOT_SIZE.1
+        )));
+    }
+    Ok(())
+}
+
+/// `Ok` if `[lo, hi]` is a usable axis range (finite, `lo < hi`), else an error naming `what`.
+pub(crate) fn check_range(lo: f64, hi: f64, what: &str) -> Result<(), RenderError> {
+    if lo.is_finite() && hi.is_finite() && lo < hi {
+        Ok(())
+    } else {
+        Err(RenderError::invalid(format!(
+            "{what}: the values span [{lo}, {hi}], which cannot be drawn (too large?)"
+        )))
+    }
+}
+
 /// Draw with `draw` into an RGB bitmap of `width x height` and return it as an opaque [`Image`].
 pub(crate) fn bitmap<F>(width: u32, height: u32, draw: F) -> Result<Image, RenderError>
+where
+    F: FnOnce(
+        plotters::drawing::DrawingArea<plotters::backend::BitMapBackend<'_>, plotters::coord::Shift>,
+    ) -> Result<(), RenderError>,
+{
+    use plotters::prelude::IntoDrawingArea;
+    check_plot_size(width, height)?;
+    raw_bitmap(width, height, draw)
+}
+
+/// [`bitmap`] without the minimum plot size.
+fn raw_bitmap<F>(width: u32, height: u32, draw: F) -> Result<Image, RenderError>
 where
     F: FnOnce(
         plotters::drawing::DrawingArea<plotters::backend::BitMapBackend<'_>, plotters::coord::Shift>,
@@ -115,7 +152,7 @@ where
     ) -> Result<(), RenderError>,
 {
     use plotters::prelude::IntoDrawingArea;
-    check_size(width, height)?;
+    check_plot_size(width, height)?;
     register_fonts();
     let mut s = String::new();
     {
@@ -189,7 +226,7 @@ pub fn text_image(
             "font size {font_size} must be > 0"
         )));
     }
-    bitmap(width, height, |root| {
+    raw_bitmap(width, height, |root| {
         root.fill(&WHITE).map_err(plot_err)?;
         let style = TextStyle::from(("sans-serif", font_size).into_font())
             .color(&BLACK)
