@@ -116,7 +116,6 @@ where
         plotters::drawing::DrawingArea<plotters::backend::BitMapBackend<'_>, plotters::coord::Shift>,
     ) -> Result<(), RenderError>,
 {
-    use plotters::prelude::IntoDrawingArea;
     check_plot_size(width, height)?;
     raw_bitmap(width, height, draw)
 }
