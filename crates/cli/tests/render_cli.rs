@@ -98,6 +98,24 @@ fn render_draws_a_function_with_the_requested_size_and_views() {
     let im = png(&out3);
     assert_eq!((im.width(), im.height()), (1350, 600));
     assert!(im.distinct_colors() > 100);
+    // A colour bar adds 70 rows under the picture.
+    let bar = dir.path().join("bar.png");
+    let o = tofu(&[
+        "render",
+        s(&m),
+        "--function",
+        s(&f),
+        "--colorbar",
+        "--width",
+        "300",
+        "--height",
+        "200",
+        "-o",
+        s(&bar),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let im = png(&bar);
+    assert_eq!((im.width(), im.height()), (300, 270));
     // No function: a grey shape on white.
     let plain = dir.path().join("c.png");
     let o = tofu(&[
@@ -125,7 +143,10 @@ fn a_texture_pulled_back_through_the_true_map_of_a_shuffled_copy_looks_the_same(
     let n = mesh.n_vertices();
     // New vertex i of b is old vertex order[i]; the map sends old vertex j to its new index.
     let order: Vec<usize> = (0..n).map(|i| (i * 7 + 3) % n).collect();
-    assert!(!n.is_multiple_of(7), "7 and n coprime: the order is a permutation");
+    assert!(
+        !n.is_multiple_of(7),
+        "7 and n coprime: the order is a permutation"
+    );
     let b_mesh = mesh.permuted(&order).unwrap();
     let b = dir.path().join("b.off");
     tofu_geometry::io::write_off(&b, &b_mesh).unwrap();

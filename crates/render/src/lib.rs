@@ -40,7 +40,8 @@ pub use colormap::{colorize, diverging, qualitative, viridis, ColorMap, Rgb, Val
 pub use error::RenderError;
 pub use image::Image;
 pub use plot::{
-    CurveSeries, DiagramPlot, DiagramSeries, EnergyPlot, EnergySeries, ErrorCurvePlot, PlotFormat,
+    colorbar, titled, CurveSeries, DiagramPlot, DiagramSeries, EnergyPlot, EnergySeries,
+    ErrorCurvePlot, PlotFormat,
 };
 pub use raster::{render, render_function, Background, Framing, RenderOptions, Wireframe};
 pub use report::{Report, Section};

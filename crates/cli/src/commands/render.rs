@@ -63,6 +63,9 @@ pub struct Args {
     /// Transparent background instead of white.
     #[arg(long)]
     transparent: bool,
+    /// Add a colour bar (70 pixels) under the picture, labelled with the function's file name.
+    #[arg(long, requires = "function")]
+    colorbar: bool,
     /// Output PNG.
     #[arg(short, long)]
     output: PathBuf,
@@ -189,6 +192,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         }
         _ => {
             let o = options(a.width.unwrap_or(per_shape));
+            let mut bar = None;
             let colors = match &a.function {
                 Some(f) => {
                     let values = read_vector(f, Some(mesh.n_vertices()))?;
@@ -202,12 +206,31 @@ pub fn run(a: Args) -> Result<(), CliError> {
                     } else {
                         ValueRange::Auto
                     });
-                    colorize(&values, map, range)
-                        .map_err(|e| CliError::new(format!("{}: {e}", f.display())))?
+                    let (lo, hi) = range
+                        .resolve(&values)
+                        .map_err(|e| CliError::new(format!("{}: {e}", f.display())))?;
+                    if a.colorbar {
+                        let label = f
+                            .file_name()
+                            .map(|n| n.to_string_lossy().into_owned())
+                            .unwrap_or_default();
+                        bar = Some(
+                            tofu_render::colorbar(map, lo, hi, &label, o.width.max(160), 70)
+                                .map_err(render_err)?,
+                        );
+                    }
+                    colorize(&values, map, ValueRange::Given(lo, hi)).map_err(render_err)?
                 }
                 None => vec![[200, 200, 200]; mesh.n_vertices()],
             };
-            tofu_render::render(&mesh, &colors, &o).map_err(render_err)?
+            let im = tofu_render::render(&mesh, &colors, &o).map_err(render_err)?;
+            match bar {
+                Some(bar) => {
+                    let bg = if a.transparent { [0; 4] } else { [255; 4] };
+                    Image::vstack(&[im, bar], bg).map_err(render_err)?
+                }
+                None => im,
+            }
         }
     };
     image.write_png(&a.output).map_err(render_err)?;
@@ -218,12 +241,6 @@ pub fn run(a: Args) -> Result<(), CliError> {
         image.height()
     );
     Ok(())
-}
-
-/// A rendered panel with a title strip above it.
-fn titled(title: &str, image: Image) -> Result<Image, RenderError> {
-    let strip = text_image(title, image.width(), 36, 18.0)?;
-    Image::vstack(&[strip, image], [255; 4])
 }
 
 /// The figure of `simplify --render` and `align --render`: each `(title, mesh, function)` panel
@@ -240,20 +257,24 @@ pub fn optimization_figure(
         .iter()
         .flat_map(|(_, _, f)| f.iter().copied())
         .collect();
-    let range = ValueRange::Auto.resolve(&all).map_err(render_err)?;
-    let range = ValueRange::Given(range.0, range.1);
-    let mut images = Vec::new();
+    let (lo, hi) = ValueRange::Auto.resolve(&all).map_err(render_err)?;
+    let range = ValueRange::Given(lo, hi);
+    let mut meshes = Vec::new();
     for (title, mesh, f) in panels {
         let options = RenderOptions {
             width: 520,
-            height,
+            height: height - 60,
             views: vec![View::FRONT, View::new(60.0, 20.0).map_err(render_err)?],
             ..Default::default()
         };
         let im = tofu_render::render_function(mesh, f, ColorMap::Viridis, range, &options)
             .map_err(render_err)?;
-        images.push(titled(title, im).map_err(render_err)?);
+        meshes.push(tofu_render::titled(&im, title).map_err(render_err)?);
     }
+    let row = Image::hstack(&meshes, [255; 4]).map_err(render_err)?;
+    let bar = tofu_render::colorbar(ColorMap::Viridis, lo, hi, "function value", row.width(), 60)
+        .map_err(render_err)?;
+    let mut images = vec![Image::vstack(&[row, bar], [255; 4]).map_err(render_err)?];
     let series: Vec<DiagramSeries> = diagrams
         .iter()
         .map(|(label, d)| DiagramSeries::from_diagram(*label, d))

@@ -236,6 +236,71 @@ pub fn text_image(
     })
 }
 
+/// `image` with a 36-pixel white strip above it holding `title` (17 px text), centred.
+///
+/// # Errors
+/// As [`text_image`] and [`Image::vstack`].
+pub fn titled(image: &Image, title: &str) -> Result<Image, RenderError> {
+    let strip = text_image(title, image.width(), 36, 17.0)?;
+    Image::vstack(&[strip, image.clone()], [255; 4])
+}
+
+/// A horizontal colour bar: the map's colours from `lo` (left) to `hi` (right) with a labelled
+/// axis under them, `width x height` pixels (at least 160 x 60), e.g. to put under a rendering with
+/// [`Image::vstack`].
+///
+/// # Errors
+/// [`RenderError::InvalidInput`] for a bad size or a range that is not finite with `lo < hi`,
+/// [`RenderError::Plot`] if drawing fails.
+pub fn colorbar(
+    map: crate::ColorMap,
+    lo: f64,
+    hi: f64,
+    label: &str,
+    width: u32,
+    height: u32,
+) -> Result<Image, RenderError> {
+    use plotters::prelude::*;
+    check_range(lo, hi, "colour bar")?;
+    if width < 160 || height < 60 {
+        return Err(RenderError::invalid(format!(
+            "colour bar size {width} x {height}: needs at least 160 x 60 pixels"
+        )));
+    }
+    raw_bitmap(width, height, |root| {
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .margin_left(24)
+            .margin_right(24)
+            .margin_top(6)
+            .x_label_area_size(if label.is_empty() { 22 } else { 40 })
+            .build_cartesian_2d(lo..hi, 0.0..1.0)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .disable_y_axis()
+            .disable_mesh()
+            .x_labels(5)
+            .x_desc(label)
+            .label_style(("sans-serif", 13))
+            .axis_desc_style(("sans-serif", 14))
+            .x_label_formatter(&|v| diagram::format_tick(*v))
+            .draw()
+            .map_err(plot_err)?;
+        let steps = 256;
+        let span = hi - lo;
+        chart
+            .draw_series((0..steps).map(|i| {
+                let a = lo + span * i as f64 / steps as f64;
+                let b = lo + span * (i + 1) as f64 / steps as f64;
+                let c = map.at((i as f64 + 0.5) / steps as f64);
+                Rectangle::new([(a, 0.0), (b, 1.0)], rgb(c).filled())
+            }))
+            .map_err(plot_err)?;
+        root.present().map_err(plot_err)
+    })
+}
+
 /// `[lo, hi]` padded by `pad` of its width (a zero-width range becomes `[v - 0.5, v + 0.5]`).
 pub(crate) fn padded(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
     if hi > lo {
@@ -268,5 +333,22 @@ mod tests {
         assert!(t.pixels().iter().filter(|p| p[0] < 128).count() > 20);
         assert_eq!(t.get(2, 2), Some([255; 4]));
         assert!(text_image("x", 10, 10, 0.0).is_err());
+        let bar = colorbar(crate::ColorMap::Viridis, -1.0, 2.0, "f", 300, 70).unwrap();
+        assert_eq!((bar.width(), bar.height()), (300, 70));
+        let row: Vec<[u8; 4]> = (0..300).map(|x| bar.get(x, 10).unwrap()).collect();
+        let v0 = crate::viridis(0.0);
+        let v1 = crate::viridis(1.0);
+        let near = |p: [u8; 4], c: Rgb| (0..3).all(|i| (p[i] as i32 - c[i] as i32).abs() <= 3);
+        assert!(
+            row.iter().take(40).any(|&p| near(p, v0)),
+            "low end on the left"
+        );
+        assert!(
+            row.iter().skip(260).any(|&p| near(p, v1)),
+            "high end on the right"
+        );
+        assert!(colorbar(crate::ColorMap::Viridis, 1.0, 1.0, "", 300, 70).is_err());
+        let t = titled(&bar, "title").unwrap();
+        assert_eq!((t.width(), t.height()), (300, 106));
     }
 }
