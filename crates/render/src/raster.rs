@@ -331,7 +331,7 @@ pub fn render(
 
     // Samples: depth (infinity = background) and colour.
     let mut depth = vec![f32::INFINITY; sw * sh];
-    let mut color = vec![[0f32; 3]; sw * sh];
+    let mut color = vec![[0u8; 3]; sw * sh];
     let wire = options
         .wireframe
         .map(|w| (w.color.map(|x| x as f32 / 255.0), w.half_width * ss as f64));
@@ -371,7 +371,7 @@ pub fn render(
                     if depth[s].is_finite() {
                         covered += 1;
                         for (a, c) in sum.iter_mut().zip(color[s]) {
-                            *a += c;
+                            *a += c as f32 / 255.0;
                         }
                     }
                 }
@@ -416,7 +416,7 @@ fn raster_triangle(
     panel: (f64, f64),
     wire: Option<([f32; 3], f64)>,
     dep: &mut [f32],
-    col: &mut [[f32; 3]],
+    col: &mut [[u8; 3]],
 ) {
     let area = edge(v[0].x, v[0].y, v[1].x, v[1].y, v[2].x, v[2].y);
     if area.abs() < 1e-12 || !area.is_finite() {
@@ -476,7 +476,7 @@ fn raster_triangle(
                     rgb = wc;
                 }
             }
-            col[s] = rgb;
+            col[s] = rgb.map(|x| (x * 255.0).round().clamp(0.0, 255.0) as u8);
         }
     }
 }
