@@ -16,7 +16,14 @@ use tofu_fmaps::icp::{icp_refine, IcpOptions};
 use tofu_fmaps::solve::{fmap_12_from_descriptors, Descriptors, SolveOptions};
 use tofu_fmaps::zoomout::{zoomout_refine, ZoomOutOptions};
 use tofu_geometry::eigen::{laplace_beltrami_basis, EigenOptions, Eigenbasis};
+use tofu_geometry::geodesic::HeatGeodesics;
 use tofu_geometry::TriMesh;
+use tofu_persistence::Graph;
+use tofu_topo::continuity::MapEnergy;
+use tofu_topo::refine::{
+    refine_74, Carrier, Conversion, DataTerm, RefineOptions, RefinePair, SeedSampling,
+    PAPER_74_REGIONS, PAPER_74_ROUNDS,
+};
 
 /// Settings of the pipeline.
 #[derive(Debug, Clone)]
@@ -52,29 +59,57 @@ impl PipelineOptions {
     }
 }
 
-/// A shape ready for matching: its mesh and eigenbasis.
+/// A shape ready for matching: its mesh, edge graph and eigenbasis, and (when a method or the
+/// evaluation needs them) its heat-method geodesics.
 pub struct PreparedShape {
     /// Name (file stem) for reports.
     pub name: String,
     /// The mesh.
     pub mesh: TriMesh,
+    /// The edge graph of the mesh (persistence of functions on it).
+    pub graph: Graph,
     /// The first `basis_size()` eigenpairs.
     pub basis: Eigenbasis,
+    /// The cached heat-method factorisation, if prepared with [`PreparedShape::with_geodesics`].
+    pub geodesics: Option<HeatGeodesics>,
     /// Seconds spent on the basis.
     pub basis_seconds: f64,
 }
 
 impl PreparedShape {
-    /// Compute the basis of `mesh`.
+    /// Compute the basis and the edge graph of `mesh`.
     pub fn new(name: String, mesh: TriMesh, options: &PipelineOptions) -> Result<Self, CliError> {
         let start = Instant::now();
         let basis = laplace_beltrami_basis(&mesh, options.basis_size(), &EigenOptions::default())
             .map_err(|e| CliError::new(format!("{name}: {e}")))?;
+        let basis_seconds = start.elapsed().as_secs_f64();
+        let graph = Graph::from_edges(mesh.n_vertices(), &mesh.edges())
+            .map_err(|e| CliError::new(format!("{name}: {e}")))?;
         Ok(PreparedShape {
             name,
             mesh,
+            graph,
             basis,
-            basis_seconds: start.elapsed().as_secs_f64(),
+            geodesics: None,
+            basis_seconds,
+        })
+    }
+
+    /// Also factor the heat method's systems (geodesic distances for regions and evaluation).
+    pub fn with_geodesics(mut self) -> Result<Self, CliError> {
+        let g = HeatGeodesics::new(&self.mesh)
+            .map_err(|e| CliError::new(format!("{}: {e}", self.name)))?;
+        self.geodesics = Some(g);
+        Ok(self)
+    }
+
+    /// The heat-method geodesics, or an error naming the shape if they were not prepared.
+    pub fn geodesics(&self) -> Result<&HeatGeodesics, CliError> {
+        self.geodesics.as_ref().ok_or_else(|| {
+            CliError::new(format!(
+                "{}: geodesics were not prepared (internal error)",
+                self.name
+            ))
         })
     }
 }
@@ -89,6 +124,8 @@ pub struct PairInput<'a> {
     pub init_fmap_12: Mat<f64>,
     /// Its point-to-point conversion.
     pub init_p2p_21: Vec<usize>,
+    /// The matching descriptors of both shapes (vertex-wise), for methods with a data term.
+    pub descriptors: Descriptors,
     /// Seconds spent on descriptors, the solve and the conversion.
     pub init_seconds: f64,
     /// The pipeline settings.
@@ -109,6 +146,11 @@ pub trait Method: Sync {
     fn name(&self) -> &str;
     /// Compute the map from the pair's initial map.
     fn run(&self, pair: &PairInput<'_>) -> Result<MapOutput, CliError>;
+    /// Whether the method needs the heat-method geodesics of shape 1 (the TARGET), e.g. for
+    /// Voronoi regions.
+    fn needs_geodesics(&self) -> bool {
+        false
+    }
 }
 
 /// The initial map itself, converted to point-to-point.
@@ -169,14 +211,191 @@ impl Method for ZoomOut {
     }
 }
 
+/// The paper's topological refinement (section 7.4) and its variants, as one configurable method:
+/// `rounds` rounds of `regions` random geodesic Voronoi regions on the TARGET (shape 1), at most
+/// `options.iterations` L-BFGS iterations on the continuity energy with the constant column fixed,
+/// then `C -> p2p -> C` ([`tofu_topo::refine`]). `proj` is the same with no iterations (the
+/// ablation); `then_zoomout` runs ZoomOut from the refined map.
+pub struct Topo {
+    name: String,
+    rounds: usize,
+    regions: usize,
+    options: RefineOptions,
+    data_weight: f64,
+    then_zoomout: bool,
+}
+
+impl Topo {
+    /// `topo`, `proj`, `topo+zoomout` or `proj+zoomout` with `key=value` settings (method doc of
+    /// [`method_by_name`]).
+    fn parse(spec: &str) -> Result<Topo, CliError> {
+        let mut parts = spec.split(':');
+        let base = parts.next().unwrap_or_default();
+        let (proj, then_zoomout) = match base {
+            "topo" => (false, false),
+            "proj" => (true, false),
+            "topo+zoomout" => (false, true),
+            "proj+zoomout" => (true, true),
+            other => return Err(CliError::new(format!("unknown method '{other}'"))),
+        };
+        let mut t = Topo {
+            name: spec.to_string(),
+            rounds: PAPER_74_ROUNDS,
+            regions: PAPER_74_REGIONS,
+            options: RefineOptions::default(),
+            data_weight: 0.0,
+            then_zoomout,
+        };
+        for kv in parts {
+            let (key, value) = kv.split_once('=').ok_or_else(|| {
+                CliError::new(format!("method '{spec}': '{kv}' is not key=value"))
+            })?;
+            let bad = |what: &str| CliError::new(format!("method '{spec}': {key}={value}: {what}"));
+            let int = || {
+                value
+                    .parse::<usize>()
+                    .map_err(|_| bad("not a non-negative integer"))
+            };
+            match key {
+                "seed" => t.options.seed = value.parse().map_err(|_| bad("not an integer"))?,
+                "rounds" => t.rounds = int()?,
+                "regions" => t.regions = int()?,
+                "iters" => t.options.iterations = int()?,
+                "data" => {
+                    t.data_weight = value
+                        .parse::<f64>()
+                        .ok()
+                        .filter(|w| *w >= 0.0 && w.is_finite())
+                        .ok_or_else(|| bad("not a finite weight >= 0"))?
+                }
+                "energy" => {
+                    t.options.energy = match value {
+                        "persist" => MapEnergy::Persist,
+                        "cont" => MapEnergy::Cont,
+                        "cont_w2" => MapEnergy::ContW2,
+                        _ => return Err(bad("known: persist, cont, cont_w2")),
+                    }
+                }
+                "carrier" => {
+                    t.options.carrier = match value {
+                        "target" => Carrier::Source,
+                        "source" => Carrier::Target,
+                        "both" => Carrier::Both,
+                        _ => return Err(bad("known: target, source, both")),
+                    }
+                }
+                "sampling" => {
+                    t.options.sampling = match value {
+                        "random" => SeedSampling::Random,
+                        "fps" => SeedSampling::Farthest,
+                        _ => return Err(bad("known: random, fps")),
+                    }
+                }
+                "conversion" => {
+                    t.options.conversion = match value {
+                        "nearest" => Conversion::Nearest,
+                        "adjoint" => Conversion::Adjoint,
+                        _ => return Err(bad("known: nearest, adjoint")),
+                    }
+                }
+                _ => {
+                    return Err(CliError::new(format!(
+                        "method '{spec}': unknown setting '{key}' (known: seed, rounds, regions, \
+                         iters, data, energy, carrier, sampling, conversion)"
+                    )))
+                }
+            }
+        }
+        if proj {
+            t.options.iterations = 0;
+        }
+        if t.rounds == 0 || t.regions == 0 {
+            return Err(CliError::new(format!(
+                "method '{spec}': rounds and regions must be at least 1"
+            )));
+        }
+        Ok(t)
+    }
+}
+
+impl Method for Topo {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn needs_geodesics(&self) -> bool {
+        true
+    }
+    fn run(&self, pair: &PairInput<'_>) -> Result<MapOutput, CliError> {
+        let (s1, s2) = (pair.shape1, pair.shape2);
+        let (k2, k1) = (pair.init_fmap_12.nrows(), pair.init_fmap_12.ncols());
+        let rp = RefinePair::new(
+            &s1.basis,
+            &s1.graph,
+            s1.geodesics()?,
+            &s2.basis,
+            &s2.graph,
+            s2.geodesics()?,
+            k1,
+            k2,
+        )?;
+        let mut options = self.options.clone();
+        if self.data_weight > 0.0 {
+            options.data = Some(DataTerm::from_descriptors(
+                self.data_weight,
+                &s1.basis,
+                pair.descriptors.d1.as_ref(),
+                k1,
+                &s2.basis,
+                pair.descriptors.d2.as_ref(),
+                k2,
+            )?);
+        }
+        let r = refine_74(
+            &rp,
+            pair.init_fmap_12.as_ref(),
+            self.rounds,
+            self.regions,
+            &options,
+        )?;
+        if !self.then_zoomout {
+            return Ok(MapOutput {
+                fmap_12: r.fmap_12,
+                p2p_21: r.p2p_21,
+            });
+        }
+        let z = zoomout_refine(
+            r.fmap_12.as_ref(),
+            &s1.basis,
+            &s2.basis,
+            &ZoomOutOptions::from_to(k1, pair.options.zoomout_to),
+        )?;
+        Ok(MapOutput {
+            fmap_12: z.fmap_12,
+            p2p_21: z.p2p_21,
+        })
+    }
+}
+
 /// The method of this name, or an error listing the known ones.
+///
+/// `init`, `icp`, `zoomout`; `topo` (the paper's 7.4: 5 rounds of 5 random regions on the TARGET, 12
+/// L-BFGS iterations on E_persist, projection), `proj` (the same rounds with the energy off), and
+/// `topo+zoomout` / `proj+zoomout`. The last four take settings after colons, e.g.
+/// `topo:seed=2:rounds=10:regions=5:iters=12:data=0.1:energy=cont:carrier=both:sampling=fps:conversion=adjoint`.
 pub fn method_by_name(name: &str) -> Result<Box<dyn Method>, CliError> {
     match name {
         "init" => Ok(Box::new(Init)),
         "icp" => Ok(Box::new(Icp)),
         "zoomout" => Ok(Box::new(ZoomOut)),
+        other
+            if ["topo", "proj", "topo+zoomout", "proj+zoomout"]
+                .contains(&other.split(':').next().unwrap_or_default()) =>
+        {
+            Ok(Box::new(Topo::parse(other)?))
+        }
         other => Err(CliError::new(format!(
-            "unknown method '{other}' (known: init, icp, zoomout)"
+            "unknown method '{other}' (known: init, icp, zoomout, topo, proj, topo+zoomout, \
+             proj+zoomout)"
         ))),
     }
 }
@@ -200,18 +419,15 @@ pub fn initial_map<'a>(
         k2: options.k,
         ..options.solve
     };
-    let fmap = fmap_12_from_descriptors(
-        &shape1.basis,
-        &shape2.basis,
-        &Descriptors { d1, d2 },
-        &solve,
-    )?;
+    let descriptors = Descriptors { d1, d2 };
+    let fmap = fmap_12_from_descriptors(&shape1.basis, &shape2.basis, &descriptors, &solve)?;
     let p2p = p2p_21_from_fmap_12(fmap.as_ref(), &shape1.basis, &shape2.basis)?;
     Ok(PairInput {
         shape1,
         shape2,
         init_fmap_12: fmap,
         init_p2p_21: p2p,
+        descriptors,
         init_seconds: start.elapsed().as_secs_f64(),
         options,
     })

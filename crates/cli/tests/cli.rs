@@ -451,3 +451,89 @@ fn match_eval_and_bench_on_procedural_shapes() {
         1 + 2 * 3
     );
 }
+
+/// The topological refinement methods run in `bench` and `match` like the others, with settings after
+/// colons, and a bad setting is an error naming it, with nothing written.
+#[test]
+fn topo_methods_in_bench_and_match() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    std::fs::create_dir(&data).unwrap();
+    tofu_geometry::io::write_off(&data.join("s1.off"), &bumpy_sphere(3, 4, 21)).unwrap();
+    tofu_geometry::io::write_off(&data.join("s2.off"), &bumpy_sphere(3, 4, 22)).unwrap();
+    let pairs = dir.path().join("pairs.txt");
+    std::fs::write(&pairs, "s1 s2 near\n").unwrap();
+    let bench = |methods: &str, out: &Path| {
+        tofu(&[
+            "bench",
+            "--data",
+            s(&data),
+            "--pairs",
+            s(&pairs),
+            "-k",
+            "20",
+            "--zoomout-to",
+            "30",
+            "--descriptor-k",
+            "30",
+            "--landmark-template",
+            "0",
+            "--methods",
+            methods,
+            "-o",
+            s(out),
+        ])
+    };
+    let out = dir.path().join("bench");
+    let methods =
+        "init,proj:rounds=2:regions=3,topo:rounds=2:regions=3,topo+zoomout:rounds=2:regions=3";
+    let o = bench(methods, &out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for m in methods.split(',') {
+        let e = summary["methods"][m]["mean_error"].as_f64().unwrap();
+        assert!(e.is_finite() && e >= 0.0, "{m}: {e}");
+    }
+    let curves = std::fs::read_to_string(out.join("curves.csv")).unwrap();
+    assert!(
+        curves.starts_with(&format!("threshold,{methods}")),
+        "{curves}"
+    );
+
+    let bad_out = dir.path().join("bad");
+    for (m, what) in [
+        ("topo:rounds=x", "rounds=x"),
+        ("topo:colour=red", "unknown setting 'colour'"),
+        ("topo:energy=area", "energy=area"),
+        ("topo:regions=0", "at least 1"),
+        ("flip", "unknown method 'flip'"),
+    ] {
+        let o = bench(m, &bad_out);
+        assert_eq!(o.status.code(), Some(1), "{m}");
+        assert!(stderr(&o).contains(what), "{m}: {}", stderr(&o));
+        assert!(!bad_out.join("summary.json").exists(), "{m}");
+    }
+
+    let m_out = dir.path().join("m");
+    let o = tofu(&[
+        "match",
+        s(&data.join("s1.off")),
+        s(&data.join("s2.off")),
+        "-k",
+        "20",
+        "--refine",
+        "topo:rounds=1:regions=4:seed=3",
+        "-o",
+        s(&m_out),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let n2 = bumpy_sphere(3, 4, 22).n_vertices();
+    assert_eq!(
+        std::fs::read_to_string(m_out.join("p2p_21.txt"))
+            .unwrap()
+            .lines()
+            .count(),
+        n2
+    );
+}

@@ -30,7 +30,6 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tofu_fmaps::eval::{cumulative_curve, default_thresholds};
-use tofu_geometry::geodesic::HeatGeodesics;
 
 /// Arguments of `tofu bench`.
 #[derive(ClapArgs)]
@@ -44,7 +43,8 @@ pub struct Args {
     /// Ground truth: identity or vts (DIR/corres/NAME.vts, 1-based).
     #[arg(long, default_value = "identity")]
     gt: String,
-    /// Comma-separated methods (init, icp, zoomout).
+    /// Comma-separated methods: init, icp, zoomout, topo, proj, topo+zoomout, proj+zoomout (topo
+    /// methods take settings after colons, e.g. topo:seed=2:rounds=10; see `tofu match --help`).
     #[arg(long, default_value = "init,icp,zoomout")]
     methods: String,
     /// Number of landmarks (0 for none).
@@ -241,7 +241,6 @@ struct Prepared<'a> {
     /// Ground-truth index of the first landmark.
     first: usize,
     shapes: HashMap<String, PreparedShape>,
-    geodesics: HashMap<String, HeatGeodesics>,
     gt: HashMap<String, Vec<usize>>,
     methods: &'a [Box<dyn Method>],
     options: &'a PipelineOptions,
@@ -252,7 +251,6 @@ fn run_pair(ctx: &Prepared<'_>, spec: &PairSpec) -> Result<PairResult, CliError>
         args,
         first,
         shapes,
-        geodesics,
         gt,
         methods,
         options,
@@ -283,7 +281,9 @@ fn run_pair(ctx: &Prepared<'_>, spec: &PairSpec) -> Result<PairResult, CliError>
         seconds.push(pair.init_seconds + t.elapsed().as_secs_f64());
         queries.extend(ps.iter().zip(pt).map(|(&s, &g)| (g, out.p2p_21[s])));
     }
-    let d = geodesics[&spec.target]
+    let d = target
+        .geodesics()
+        .map_err(context)?
         .distances_between(&queries)
         .map_err(|e| context(e.into()))?;
     let scale = 1.0 / target.mesh.area().sqrt();
@@ -355,33 +355,28 @@ pub fn run(args: Args) -> Result<(), CliError> {
     bar.set_message("shapes");
     let targets: std::collections::HashSet<&str> =
         pairs.iter().map(|p| p.target.as_str()).collect();
-    let prepared: Vec<(PreparedShape, Option<HeatGeodesics>)> = pool.install(|| {
+    let all_geodesics = methods.iter().any(|m| m.needs_geodesics());
+    let prepared: Vec<PreparedShape> = pool.install(|| {
         names
             .par_iter()
             .zip(&paths)
             .map(|(name, path)| {
                 let mesh = tofu_geometry::io::read_mesh(path)?;
-                let geo = if targets.contains(name.as_str()) {
-                    Some(HeatGeodesics::new(&mesh)?)
-                } else {
-                    None
-                };
-                let s = PreparedShape::new(name.clone(), mesh, &options)?;
+                let mut s = PreparedShape::new(name.clone(), mesh, &options)?;
+                // Targets carry the evaluation's distances; methods with regions need them on
+                // every shape.
+                if all_geodesics || targets.contains(name.as_str()) {
+                    s = s.with_geodesics()?;
+                }
                 bar.inc(1);
-                Ok((s, geo))
+                Ok(s)
             })
             .collect::<Result<Vec<_>, CliError>>()
     })?;
     bar.finish_and_clear();
-    let basis_seconds: Vec<f64> = prepared.iter().map(|(s, _)| s.basis_seconds).collect();
-    let mut shapes = HashMap::new();
-    let mut geodesics = HashMap::new();
-    for (s, g) in prepared {
-        if let Some(g) = g {
-            geodesics.insert(s.name.clone(), g);
-        }
-        shapes.insert(s.name.clone(), s);
-    }
+    let basis_seconds: Vec<f64> = prepared.iter().map(|s| s.basis_seconds).collect();
+    let shapes: HashMap<String, PreparedShape> =
+        prepared.into_iter().map(|s| (s.name.clone(), s)).collect();
     let mut gt = HashMap::new();
     for (name, s) in &shapes {
         gt.insert(name.clone(), gt_points(&args, s)?);
@@ -393,7 +388,6 @@ pub fn run(args: Args) -> Result<(), CliError> {
         args: &args,
         first,
         shapes,
-        geodesics,
         gt,
         methods: &methods,
         options: &options,

@@ -1,4 +1,5 @@
-//! `tofu match MESH1 MESH2 [-k K] [--landmarks FILE] [--refine none|icp|zoomout] -o DIR`.
+//! `tofu match MESH1 MESH2 [-k K] [--landmarks FILE] [--refine none|icp|zoomout|topo|proj|topo+zoomout]
+//! -o DIR`.
 
 use crate::error::CliError;
 use crate::files::write_atomic;
@@ -20,7 +21,8 @@ pub struct Args {
     /// Corresponding landmarks, one pair `VERTEX1 VERTEX2` (0-based) per line.
     #[arg(long)]
     landmarks: Option<PathBuf>,
-    /// Refinement of the initial map: none, icp or zoomout.
+    /// Refinement of the initial map: none, icp, zoomout, topo (the paper's 7.4), proj (its
+    /// ablation), topo+zoomout; topo methods take settings, e.g. `topo:seed=1:rounds=10`.
     #[arg(long, default_value = "none")]
     refine: String,
     /// Final size of ZoomOut.
@@ -99,8 +101,12 @@ pub fn run(a: Args) -> Result<(), CliError> {
         None => (Vec::new(), Vec::new()),
     };
     eprintln!("read meshes: {:.2} s", t.elapsed().as_secs_f64());
-    let s1 = PreparedShape::new(a.mesh1.display().to_string(), m1, &options)?;
-    let s2 = PreparedShape::new(a.mesh2.display().to_string(), m2, &options)?;
+    let mut s1 = PreparedShape::new(a.mesh1.display().to_string(), m1, &options)?;
+    let mut s2 = PreparedShape::new(a.mesh2.display().to_string(), m2, &options)?;
+    if method.needs_geodesics() {
+        s1 = s1.with_geodesics()?;
+        s2 = s2.with_geodesics()?;
+    }
     eprintln!(
         "bases ({} eigenpairs): {:.2} s + {:.2} s",
         options.basis_size(),
