@@ -520,3 +520,189 @@ fn bad_options_are_typed_errors() {
         assert_eq!(b.mirror().mirror(), *b);
     }
 }
+
+/// Whether the segment `p q` crosses the interior of triangle `t` (Moller-Trumbore).
+fn segment_hits_triangle(p: [f64; 3], q: [f64; 3], t: [[f64; 3]; 3]) -> bool {
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let d = sub(q, p);
+    let (e1, e2) = (sub(t[1], t[0]), sub(t[2], t[0]));
+    let h = cross(d, e2);
+    let a = dot(e1, h);
+    if a.abs() < 1e-18 {
+        return false;
+    }
+    let s = sub(p, t[0]);
+    let u = dot(s, h) / a;
+    let qv = cross(s, e1);
+    let v = dot(d, qv) / a;
+    let tt = dot(e2, qv) / a;
+    let eps = 1e-9;
+    u > eps && v > eps && u + v < 1.0 - eps && tt > eps && tt < 1.0 - eps
+}
+
+/// The number of pairs of faces sharing no vertex whose interiors intersect (an edge of one
+/// crosses the other), found through a uniform grid of cells twice the longest edge.
+fn self_intersections(m: &TriMesh) -> usize {
+    use std::collections::HashMap;
+    let p = m.vertices();
+    let f = m.faces();
+    let cell = 2.0
+        * m.edges()
+            .iter()
+            .map(|&[a, b]| dist(p[a], p[b]))
+            .fold(0.0, f64::max);
+    let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
+    for (i, t) in f.iter().enumerate() {
+        let mut lo = [i64::MAX; 3];
+        let mut hi = [i64::MIN; 3];
+        for &v in t {
+            for d in 0..3 {
+                let c = (p[v][d] / cell).floor() as i64;
+                lo[d] = lo[d].min(c);
+                hi[d] = hi[d].max(c);
+            }
+        }
+        for x in lo[0]..=hi[0] {
+            for y in lo[1]..=hi[1] {
+                for z in lo[2]..=hi[2] {
+                    grid.entry([x, y, z]).or_default().push(i);
+                }
+            }
+        }
+    }
+    let mut pairs = HashSet::new();
+    for list in grid.values() {
+        for (k, &a) in list.iter().enumerate() {
+            for &b in &list[k + 1..] {
+                if f[a].iter().any(|v| f[b].contains(v)) {
+                    continue;
+                }
+                let key = (a.min(b), a.max(b));
+                if pairs.contains(&key) {
+                    continue;
+                }
+                let (ta, tb) = (f[a].map(|v| p[v]), f[b].map(|v| p[v]));
+                let hit = (0..3).any(|e| segment_hits_triangle(ta[e], ta[(e + 1) % 3], tb))
+                    || (0..3).any(|e| segment_hits_triangle(tb[e], tb[(e + 1) % 3], ta));
+                if hit {
+                    pairs.insert(key);
+                }
+            }
+        }
+    }
+    pairs.len()
+}
+
+#[test]
+fn presets_and_random_poses_do_not_self_intersect() {
+    let b = standard();
+    for (name, pose) in [
+        ("rest", Pose::rest()),
+        ("walking", Pose::walking()),
+        ("arms_raised", Pose::arms_raised()),
+        ("waving", Pose::waving()),
+        ("crouching", Pose::crouching()),
+    ] {
+        let n = self_intersections(&b.posed(&pose).unwrap());
+        assert_eq!(n, 0, "{name}: {n} intersecting face pairs");
+    }
+    let low = Body::new(&Physique::default(), Resolution::Low, CageLayout::Standard).unwrap();
+    for seed in 0..24 {
+        let n = self_intersections(&low.posed(&Pose::random(seed)).unwrap());
+        assert_eq!(n, 0, "random({seed}): {n} intersecting face pairs");
+    }
+    // The check sees a limb pushed through the body: the left arm lowered into the torso, the
+    // legs crossed.
+    let into_torso = Pose {
+        left_shoulder: [-1.0, 0.0],
+        ..Pose::rest()
+    };
+    assert!(self_intersections(&low.posed(&into_torso).unwrap()) > 0);
+    let crossed = Pose {
+        left_hip: [0.0, -0.4],
+        right_hip: [0.0, -0.4],
+        ..Pose::rest()
+    };
+    assert!(self_intersections(&low.posed(&crossed).unwrap()) > 0);
+}
+
+#[test]
+fn remeshed_and_reposed_shapes_have_close_spectra() {
+    let p = body_pair(&BodyPairOptions {
+        remesh: true,
+        ..BodyPairOptions::default()
+    })
+    .unwrap();
+    let k = 20;
+    let e1 = laplace_beltrami_basis(&p.shape1, k, &EigenOptions::default()).unwrap();
+    let e2 = laplace_beltrami_basis(&p.shape2, k, &EigenOptions::default()).unwrap();
+    let worst = (1..k)
+        .map(|i| (e2.eigenvalues[i] / e1.eigenvalues[i] - 1.0).abs())
+        .fold(0.0, f64::max);
+    println!("remeshed + walking vs rest: max relative eigenvalue difference {worst:.4} (k = {k})");
+    assert!(worst < 0.1, "{worst}");
+}
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn low() -> &'static Body {
+        static B: OnceLock<Body> = OnceLock::new();
+        B.get_or_init(|| {
+            Body::new(&Physique::default(), Resolution::Low, CageLayout::Standard).unwrap()
+        })
+    }
+
+    fn pose_strategy() -> impl Strategy<Value = Pose> {
+        proptest::collection::vec(-1.0f64..1.0, 14).prop_map(|a| Pose {
+            head: [0.3 * a[0], 0.6 * a[1]],
+            left_shoulder: [0.4 + 0.7 * a[2], 0.5 * a[3]],
+            right_shoulder: [0.4 + 0.7 * a[4], 0.5 * a[5]],
+            left_elbow: 0.6 + 0.6 * a[6],
+            right_elbow: 0.6 + 0.6 * a[7],
+            left_hip: [0.2 + 0.4 * a[8], 0.15 + 0.15 * a[9]],
+            right_hip: [0.2 + 0.4 * a[10], 0.15 + 0.15 * a[11]],
+            left_knee: 0.5 + 0.5 * a[12],
+            right_knee: 0.5 + 0.5 * a[13],
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        /// Posing commutes with the mirror, rigid parts keep their edge lengths exactly, and the
+        /// mesh stays clean.
+        #[test]
+        fn posing_is_mirror_equivariant_and_rigid_where_one_bone_rules(pose in pose_strategy()) {
+            let b = low();
+            let m = b.posed(&pose).unwrap();
+            let mm = b.posed(&pose.mirrored()).unwrap();
+            for v in 0..b.n_vertices() {
+                let p = m.vertices()[v];
+                prop_assert!(dist([-p[0], p[1], p[2]], mm.vertices()[b.sym()[v]]) < 1e-12);
+            }
+            let w = b.weights();
+            let mut n_rigid = 0;
+            for [i, j] in b.rest().edges() {
+                let rigid = (0..N_BONES).any(|k| w[i][k] == 1.0 && w[j][k] == 1.0);
+                if rigid {
+                    n_rigid += 1;
+                    let l0 = dist(b.rest().vertices()[i], b.rest().vertices()[j]);
+                    let l1 = dist(m.vertices()[i], m.vertices()[j]);
+                    prop_assert!((l1 - l0).abs() < 1e-12 * (1.0 + l0));
+                }
+            }
+            prop_assert!(n_rigid > b.rest().edges().len() / 4);
+            prop_assert!(validate(&m).is_clean());
+        }
+    }
+}

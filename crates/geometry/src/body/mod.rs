@@ -34,8 +34,13 @@
 //! [`Pose`] (presets [`Pose::rest`], [`Pose::walking`], [`Pose::arms_raised`], [`Pose::waving`],
 //! [`Pose::crouching`], and [`Pose::random`] from a seed). The deformation is rigid on each limb
 //! segment and bends smoothly at the joints, so two poses of one body are a near-isometric pair
-//! whose correspondence is the identity on vertices (edge lengths change by a few percent at
-//! most at the joints; the figures are measured in `tests/body.rs`).
+//! whose correspondence is the identity on vertices. Measured at `Medium` (`tests/body.rs`,
+//! `cargo test -p tofu-geometry --test body -- --nocapture`), rest to [`Pose::walking`]: edge
+//! lengths change by `|l2 / l1 - 1|` = 1.6 % on average, 5.5 % at the 90th percentile and 22 % at
+//! most (where the thigh meets the buttock; the joints stretch, the limbs are rigid); geodesic
+//! distances between hands, feet and head change by at most 3.4 % (1.1 % on average over all
+//! vertices farther than 0.2 from them); the first 30 Laplace-Beltrami eigenvalues by at most
+//! 1.6 %. The other presets and random poses: mean 1.4-2.9 %, maximum 33-42 %.
 //!
 //! # Pairs
 //! [`body_pair`] returns two posed bodies and the ground truth in the direction of the rest of

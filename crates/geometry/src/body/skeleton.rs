@@ -104,9 +104,11 @@ impl Bone {
 /// * head `[nod, turn]`: `R = R_y(turn) R_x(nod)`, `nod > 0` tilts forwards, `turn > 0` turns the
 ///   face towards the body's left. A mirror-symmetric pose needs `turn = 0`.
 ///
-/// The body does not self-intersect for the presets and for [`Pose::random`]; larger angles
-/// (a shoulder lowered by more than about 0.4 rad, crossed legs) may make limbs pass through the
-/// torso or each other, which nothing checks.
+/// The body does not self-intersect in the presets (checked at [`super::Resolution::Medium`]) nor
+/// in [`Pose::random`] poses (checked for seeds 0..300 at [`super::Resolution::Low`]; the test
+/// suite keeps 0..24). Larger angles (a shoulder lowered by more than about 0.4 rad, crossed legs)
+/// may make limbs pass through the torso or each other, which [`super::Body::posed`] does not
+/// check.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Pose {
     /// Head `[nod, turn]`.
@@ -507,12 +509,12 @@ pub(crate) fn bone_duals(skeleton: &Skeleton, pose: &Pose) -> [(Quat, Quat); N_B
 }
 
 #[cfg(test)]
-mod tests {
+mod tests_support {
     use super::*;
 
     /// Rodrigues' rotation of `v` about the unit `axis` through `pivot` by `angle`: the independent
     /// reference for the quaternion code.
-    fn rodrigues(axis: [f64; 3], angle: f64, pivot: [f64; 3], v: [f64; 3]) -> [f64; 3] {
+    pub(super) fn rodrigues(axis: [f64; 3], angle: f64, pivot: [f64; 3], v: [f64; 3]) -> [f64; 3] {
         let x = [v[0] - pivot[0], v[1] - pivot[1], v[2] - pivot[2]];
         let (s, c) = angle.sin_cos();
         let k = axis;
@@ -525,7 +527,7 @@ mod tests {
         [0, 1, 2].map(|d| pivot[d] + x[d] * c + kx[d] * s + k[d] * kd * (1.0 - c))
     }
 
-    fn skeleton() -> Skeleton {
+    pub(super) fn skeleton() -> Skeleton {
         let mut pivots = [[0.0; 3]; N_BONES];
         pivots[Bone::LeftThigh as usize] = [0.09, 0.87, 0.0];
         pivots[Bone::LeftShin as usize] = [0.1, 0.45, 0.0];
@@ -533,21 +535,29 @@ mod tests {
         pivots[Bone::RightShin as usize] = [-0.1, 0.45, 0.0];
         pivots[Bone::LeftUpperArm as usize] = [0.17, 1.28, 0.0];
         pivots[Bone::LeftForearm as usize] = [0.39, 1.1, 0.0];
+        pivots[Bone::RightUpperArm as usize] = [-0.17, 1.28, 0.0];
+        pivots[Bone::RightForearm as usize] = [-0.39, 1.1, 0.0];
         Skeleton {
             pivots,
             left_arm_dir: [0.766, -0.643, 0.0],
         }
     }
 
-    fn one_hot(b: Bone) -> [f64; N_BONES] {
+    pub(super) fn one_hot(b: Bone) -> [f64; N_BONES] {
         let mut w = [0.0; N_BONES];
         w[b as usize] = 1.0;
         w
     }
 
-    fn close(a: [f64; 3], b: [f64; 3]) -> bool {
+    pub(super) fn close(a: [f64; 3], b: [f64; 3]) -> bool {
         (0..3).all(|d| (a[d] - b[d]).abs() < 1e-12)
     }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tests_support::*;
+    use super::*;
 
     #[test]
     fn a_single_bone_moves_rigidly_through_the_chain() {
@@ -633,5 +643,52 @@ mod tests {
         }
         .check()
         .is_err());
+    }
+}
+
+#[cfg(test)]
+mod properties {
+    use super::tests_support::*;
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// A vertex bound to one bone moves by the composition of Rodrigues rotations along the
+        /// chain (hip then knee; shoulder then elbow), on both sides.
+        #[test]
+        fn one_bone_vertices_follow_the_chain(
+            swing in -1.0f64..1.0, spread in -0.5f64..0.5, knee in 0.0f64..1.5,
+            raise in -0.5f64..1.5, arm_swing in -1.0f64..1.0, elbow in 0.0f64..1.5,
+            x in proptest::array::uniform3(-0.5f64..0.5),
+        ) {
+            let sk = skeleton();
+            let pose = Pose {
+                left_hip: [swing, spread],
+                left_knee: knee,
+                left_shoulder: [raise, arm_swing],
+                left_elbow: elbow,
+                ..Pose::rest()
+            };
+            let duals = bone_duals(&sk, &pose);
+            let hip = sk.pivots[Bone::LeftThigh as usize];
+            let kp = sk.pivots[Bone::LeftShin as usize];
+            let ex = [1.0, 0.0, 0.0];
+            let ez = [0.0, 0.0, 1.0];
+            let thigh = |v| rodrigues(ex, -swing, hip, rodrigues(ez, spread, hip, v));
+            let expected = thigh(rodrigues(ex, knee, kp, x));
+            prop_assert!(close(skin_point(&duals, &one_hot(Bone::LeftShin), x), expected));
+            let sp = sk.pivots[Bone::LeftUpperArm as usize];
+            let ep = sk.pivots[Bone::LeftForearm as usize];
+            let d = sk.left_arm_dir;
+            let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            let axis = [d[1] / l, -d[0] / l, 0.0];
+            let upper = |v| rodrigues(ex, -arm_swing, sp, rodrigues(ez, raise, sp, v));
+            let expected = upper(rodrigues(axis, elbow, ep, x));
+            prop_assert!(close(skin_point(&duals, &one_hot(Bone::LeftForearm), x), expected));
+            // The right side, through the mirror.
+            let m = bone_duals(&sk, &pose.mirrored());
+            let y = skin_point(&m, &one_hot(Bone::RightForearm), [-x[0], x[1], x[2]]);
+            prop_assert!(close(y, [-expected[0], expected[1], expected[2]]));
+        }
     }
 }
