@@ -442,9 +442,39 @@ fn raster_triangle(
         ((v[0].x - v[2].x).hypot(v[0].y - v[2].y)),
         ((v[1].x - v[0].x).hypot(v[1].y - v[0].y)),
     ];
+    // Barycentric k is affine in the sample column: w_k(px) = a_k + d_k px on a row. Each row's
+    // covered columns are therefore an interval, found from the three half-planes (with one sample
+    // of slack); the samples in it are then tested exactly as they would be one by one.
+    let d = [
+        -(v[2].y - v[1].y) * inv,
+        -(v[0].y - v[2].y) * inv,
+        -(v[1].y - v[0].y) * inv,
+    ];
     for j in j0..j1 {
         let py = j as f64 + 0.5;
-        for i in i0..i1 {
+        let a = [
+            edge(v[1].x, v[1].y, v[2].x, v[2].y, 0.0, py) * inv,
+            edge(v[2].x, v[2].y, v[0].x, v[0].y, 0.0, py) * inv,
+            edge(v[0].x, v[0].y, v[1].x, v[1].y, 0.0, py) * inv,
+        ];
+        let (mut lo, mut hi) = (i0 as f64, i1 as f64);
+        for k in 0..3 {
+            if d[k] > 0.0 {
+                lo = lo.max(-a[k] / d[k] - 0.5 - 1.0);
+            } else if d[k] < 0.0 {
+                hi = hi.min(-a[k] / d[k] - 0.5 + 2.0);
+            } else if a[k] < -1e-9 {
+                hi = lo;
+            }
+        }
+        if lo >= hi {
+            continue;
+        }
+        let (r0, r1) = (
+            lo.ceil().max(i0 as f64) as usize,
+            (hi.floor() as usize).min(i1),
+        );
+        for i in r0..r1 {
             let px = i as f64 + 0.5;
             let w0 = edge(v[1].x, v[1].y, v[2].x, v[2].y, px, py) * inv;
             let w1 = edge(v[2].x, v[2].y, v[0].x, v[0].y, px, py) * inv;
