@@ -453,3 +453,45 @@ proptest! {
         prop_assert!(mismatched <= 4, "{} of {} pixels differ", mismatched, want.len());
     }
 }
+
+#[test]
+fn the_default_framing_fills_tall_panels_without_clipping() {
+    let s = tofu_geometry::shapes::icosphere(3);
+    // An ellipsoid three times as tall as it is wide, off the origin.
+    let tall = TriMesh::new(
+        s.vertices()
+            .iter()
+            .map(|p| [p[0] + 2.0, 3.0 * p[1] - 1.0, p[2]])
+            .collect(),
+        s.faces().to_vec(),
+    )
+    .unwrap();
+    for views in [
+        vec![View::FRONT],
+        vec![View::FRONT, View::new(30.0, 40.0).unwrap(), View::TOP],
+    ] {
+        let n = views.len() as u32;
+        let o = RenderOptions {
+            width: 150 * n,
+            height: 300,
+            views,
+            ..Default::default()
+        };
+        let im = render(&tall, &vec![[90, 90, 90]; tall.n_vertices()], &o).unwrap();
+        for k in 0..n as usize {
+            let (x0, x1) = o.panel(k);
+            let border = (x0..x1)
+                .flat_map(|x| [(x, 0), (x, 299)])
+                .chain((0..300).flat_map(|y| [(x0, y), (x1 - 1, y)]));
+            for (x, y) in border {
+                assert_eq!(im.get(x, y), Some(WHITE), "panel {k} clipped at ({x}, {y})");
+            }
+        }
+        // The front view spans most of the height (the sphere framing would use a third of it).
+        let rows: Vec<u32> = (0..300)
+            .filter(|&y| (0..150).any(|x| im.get(x, y) != Some(WHITE)))
+            .collect();
+        let span = rows.last().unwrap() - rows[0];
+        assert!(span as f64 > 0.85 * 300.0, "front view spans {span} rows");
+    }
+}
