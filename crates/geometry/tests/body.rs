@@ -416,6 +416,10 @@ fn pairs_are_deterministic_and_seeded() {
     })
     .unwrap();
     assert_ne!(a.shape2, c.shape2);
+    let r = BodyPairOptions::random_poses(7);
+    assert_eq!(r, BodyPairOptions::random_poses(7));
+    assert_ne!(r.pose1, r.pose2);
+    assert_ne!(r.pose1, BodyPairOptions::random_poses(8).pose1);
 }
 
 #[test]
@@ -705,4 +709,32 @@ mod properties {
             prop_assert!(validate(&m).is_clean());
         }
     }
+}
+
+#[test]
+fn geodesics_agree_on_the_remeshed_pair() {
+    let o = BodyPairOptions {
+        remesh: true,
+        ..BodyPairOptions::default()
+    };
+    let p = body_pair(&o).unwrap();
+    let rest2 = Body::new(&o.physique2, o.resolution, CageLayout::Alternate).unwrap();
+    let inv = inverse(&p.order2);
+    let marks1 = landmarks(standard().rest());
+    let marks2: Vec<usize> = landmarks(rest2.rest()).iter().map(|&t| inv[t]).collect();
+    let (g1, g2) = (
+        HeatGeodesics::new(&p.shape1).unwrap(),
+        HeatGeodesics::new(&p.shape2).unwrap(),
+    );
+    let mut worst: f64 = 0.0;
+    for (a, (&s1, &s2)) in marks1.iter().zip(&marks2).enumerate() {
+        let (d1, d2) = (g1.distance_from(s1).unwrap(), g2.distance_from(s2).unwrap());
+        for (b, (&t1, &t2)) in marks1.iter().zip(&marks2).enumerate() {
+            if a != b {
+                worst = worst.max((d2[t2] / d1[t1] - 1.0).abs());
+            }
+        }
+    }
+    println!("remeshed + walking: landmark geodesics change by at most {worst:.4}");
+    assert!(worst < 0.05, "{worst}");
 }

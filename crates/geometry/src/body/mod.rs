@@ -326,6 +326,20 @@ impl Default for BodyPairOptions {
     }
 }
 
+impl BodyPairOptions {
+    /// The defaults with both poses drawn from `seed`: `pose1 = Pose::random(2 seed)`,
+    /// `pose2 = Pose::random(2 seed + 1)`, and `seed` for the shuffle; so every seed gives another
+    /// near-isometric pair (neither shape in the symmetric rest pose).
+    pub fn random_poses(seed: u64) -> BodyPairOptions {
+        BodyPairOptions {
+            seed,
+            pose1: Pose::random(seed.wrapping_mul(2)),
+            pose2: Pose::random(seed.wrapping_mul(2).wrapping_add(1)),
+            ..BodyPairOptions::default()
+        }
+    }
+}
+
 /// Two posed bodies and their ground-truth correspondence, from [`body_pair`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct BodyPair {
