@@ -166,11 +166,20 @@ fn skinning_weights_are_a_partition_of_unity_and_rest_is_rest() {
             .fold(0.0, f64::max);
         assert!(max > 0.9, "{bone:?}: largest weight {max}");
     }
-    let rest = b.posed(&Pose::rest()).unwrap();
-    for (p, q) in rest.vertices().iter().zip(b.rest().vertices()) {
-        assert!(dist(*p, *q) < 1e-12);
+    // Posing in the rest pose is exact (identity dual quaternions), so the pair's shape 1 in the
+    // rest pose keeps the exact mirror symmetry.
+    assert_eq!(&b.posed(&Pose::rest()).unwrap(), b.rest());
+    let parts = b.parts();
+    for v in 0..b.n_vertices() {
+        assert_eq!(parts[b.sym()[v]], parts[v].mirror());
+        let w = b.weights()[v];
+        assert!(w.iter().all(|&x| x <= w[parts[v] as usize]));
     }
-    assert_eq!(rest.faces(), b.rest().faces());
+    let p = default_pair();
+    for (i, &j) in p.gt_21.iter().enumerate() {
+        assert_eq!(p.parts2[i], p.parts1[j]);
+    }
+    assert_eq!(p.parts1, parts);
 }
 
 #[test]

@@ -182,6 +182,28 @@ impl Body {
         &self.weights
     }
 
+    /// The body part of every vertex: the bone with the largest skinning weight (ties to the
+    /// first in [`Bone::ALL`] order, except that a vertex and its mirror image always get mirror
+    /// bones). Useful as region indicators ("left hand" is `Bone::LeftForearm` beyond the wrist,
+    /// ...). Cost `O(V N_BONES)`.
+    pub fn parts(&self) -> Vec<Bone> {
+        (0..self.n_vertices())
+            .map(|v| {
+                // Decide on the vertex with the smaller index of each mirror pair, mirror the other.
+                let s = self.sym[v];
+                let u = v.min(s);
+                let w = &self.weights[u];
+                let best = (0..N_BONES).fold(0, |b, k| if w[k] > w[b] { k } else { b });
+                let bone = Bone::ALL[best];
+                if u == v {
+                    bone
+                } else {
+                    bone.mirror()
+                }
+            })
+            .collect()
+    }
+
     /// The rest-pose pivot (joint centre) of `bone`; the torso's is the origin.
     pub fn pivot(&self, bone: Bone) -> [f64; 3] {
         self.skeleton.pivots[bone as usize]
@@ -362,6 +384,10 @@ pub struct BodyPair {
     /// The shuffle: vertex `i` of shape 2 is vertex `order2[i]` of its unshuffled template (the
     /// mesh [`Body::posed`] returns). The identity when `shuffle` is false.
     pub order2: Vec<usize>,
+    /// The body part of every vertex of shape 1 ([`Body::parts`]).
+    pub parts1: Vec<Bone>,
+    /// The body part of every vertex of shape 2, in its (shuffled) numbering.
+    pub parts2: Vec<Bone>,
 }
 
 /// Build a pair of posed bodies with ground truth (see [`BodyPair`] for the conventions).
@@ -415,7 +441,10 @@ pub fn body_pair(options: &BodyPairOptions) -> Result<BodyPair, GeometryError> {
     } else {
         order2.clone()
     };
+    let template_parts2 = body2.parts();
     Ok(BodyPair {
+        parts1: body1.parts(),
+        parts2: order2.iter().map(|&t| template_parts2[t]).collect(),
         shape1,
         sym1: body1.sym.clone(),
         shape2,
