@@ -7,8 +7,9 @@
 //! mirror symmetric** through the plane `x = 0` in its rest pose, with its vertex symmetry map
 //! [`Body::sym`] (an involution without fixed points off the plane: `sym[v]` is the vertex at the
 //! mirror image of `v`'s position, bit for bit). Coordinates are in metres-like units: `y` up (the
-//! feet near `y = 0.03`, the top of the head near `y = 1.73`), the body faces `+z`, its **left** is
-//! the `+x` side; the rest pose is an "A" pose (arms 40 degrees below horizontal).
+//! soles at `y = 0.012`, the top of the head at `y = 1.718`, the hands at `x = +-0.645`, depth
+//! `|z| <= 0.099`), the body faces `+z`, its **left** is the `+x` side; the rest pose is an "A"
+//! pose (arms 40 degrees below horizontal). Total area about 1.42.
 //!
 //! Construction (see the submodules): a box-modelled quad control cage ([`CageLayout`]) is
 //! subdivided by Catmull-Clark `level` times, every vertex is moved to its position on the smooth
@@ -26,8 +27,13 @@
 //!
 //! A closed genus-0 mesh has `2V - 4` faces. The mean edge length is about 0.033 (`Low`), 0.017
 //! (`Medium`), 0.008 (`High`); the smallest triangle angle is above 19 degrees at every
-//! resolution (measured in `tests/body.rs`). Building costs `O(V log V)` (about 10 ms at
+//! resolution (measured in `tests/body.rs`). Building costs `O(V log V)` (about 20 ms at
 //! `Medium`); posing costs `O(V)` (10 bones per vertex).
+//!
+//! Hand-written rather than taken from a crate: no maintained Rust crate does Catmull-Clark
+//! subdivision with limit positions while carrying per-vertex data and a symmetry map, nor
+//! dual-quaternion skinning; each is a few dozen lines here, tested against a slow reference
+//! (repeated subdivision; Rodrigues rotations along the joint chain).
 //!
 //! # Poses
 //! [`Body::posed`] deforms the rest pose by dual-quaternion skinning with joint angles from a
