@@ -632,6 +632,19 @@ fn presets_and_random_poses_do_not_self_intersect() {
         let n = self_intersections(&low.posed(&Pose::random(seed)).unwrap());
         assert_eq!(n, 0, "random({seed}): {n} intersecting face pairs");
     }
+    let stocky = Body::new(&Physique::stocky(), Resolution::Low, CageLayout::Alternate).unwrap();
+    for pose in [
+        Pose::rest(),
+        Pose::walking(),
+        Pose::crouching(),
+        Pose::random(9),
+    ] {
+        assert_eq!(
+            self_intersections(&stocky.posed(&pose).unwrap()),
+            0,
+            "stocky {pose:?}"
+        );
+    }
     // The check sees a limb pushed through the body: the left arm lowered into the torso, the
     // legs crossed.
     let into_torso = Pose {
