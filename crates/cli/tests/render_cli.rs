@@ -269,6 +269,40 @@ fn bad_input_is_one_error_line_and_no_picture() {
         &out,
         "image size",
     );
+    let id = dir.path().join("id.txt");
+    write_lines(&id, &(0..n).collect::<Vec<_>>());
+    assert_fails(
+        &[
+            "render",
+            s(&m),
+            "--map",
+            s(&id),
+            "--texture-from",
+            s(&m),
+            "--height",
+            "30",
+            "-o",
+            s(&out),
+        ],
+        &out,
+        "--height 30",
+    );
+    assert_fails(
+        &[
+            "render",
+            s(&m),
+            "--map",
+            s(&id),
+            "--texture-from",
+            s(&m),
+            "--texture",
+            "plaid",
+            "-o",
+            s(&out),
+        ],
+        &out,
+        "'plaid'",
+    );
     let jpg = dir.path().join("out.jpg");
     assert_fails(&["render", s(&m), "-o", s(&jpg)], &jpg, "out.jpg");
     let plot = dir.path().join("d.pdf");

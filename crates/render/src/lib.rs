@@ -12,6 +12,7 @@
 //! - [`plot`]: persistence diagrams, cumulative geodesic-error curves, energy against iteration, as
 //!   PNG or SVG.
 //! - [`report`]: one self-contained HTML file with captions, embedded images, tables and text.
+//! - [`figure`]: rows of titled panels with one shared colour scale, and texture-transfer rows.
 //!
 //! ```
 //! use tofu_render::{render_function, ColorMap, RenderOptions, ValueRange, View};
@@ -28,6 +29,7 @@
 pub mod camera;
 pub mod colormap;
 mod error;
+pub mod figure;
 pub mod image;
 pub mod io;
 pub mod plot;
@@ -38,6 +40,7 @@ pub mod texture;
 pub use camera::{UpAxis, View};
 pub use colormap::{colorize, diverging, qualitative, viridis, ColorMap, Rgb, ValueRange};
 pub use error::RenderError;
+pub use figure::{function_row, texture_transfer_row};
 pub use image::Image;
 pub use plot::{
     colorbar, titled, CurveSeries, DiagramPlot, DiagramSeries, EnergyPlot, EnergySeries,

@@ -9,9 +9,8 @@ use clap::Args as ClapArgs;
 use std::path::{Path, PathBuf};
 use tofu_geometry::TriMesh;
 use tofu_persistence::Diagram;
-use tofu_render::plot::text_image;
 use tofu_render::texture::{
-    checkerboard_xyz, checkered_coordinates, coordinate_colors, pull_back_colors, CHECKER_COLORS,
+    checkerboard_xyz, checkered_coordinates, coordinate_colors, CHECKER_COLORS,
 };
 use tofu_render::{
     colorize, Background, ColorMap, DiagramPlot, DiagramSeries, EnergyPlot, EnergySeries, Image,
@@ -54,7 +53,8 @@ pub struct Args {
     /// The mesh's up axis: x, y or z.
     #[arg(long, default_value = "y")]
     up: String,
-    /// Image width in pixels (default 450 per view, twice that with --map).
+    /// Image width in pixels (default 450 per view; with --map twice that, and rounded down to
+    /// an even number: the two shapes get half each).
     #[arg(long)]
     width: Option<u32>,
     /// Image height in pixels.
@@ -154,41 +154,29 @@ pub fn run(a: Args) -> Result<(), CliError> {
             let mesh2 = tofu_geometry::io::read_mesh(target)?;
             let p2p = read_vertex_map(map, mesh.n_vertices(), mesh2.n_vertices(), a.one_based)?;
             let colors2 = texture(&mesh2, &a.texture, a.squares)?;
-            let colors = pull_back_colors(&colors2, &p2p).map_err(render_err)?;
             let total = a.width.unwrap_or(2 * per_shape);
-            let half = (total / 2).max(1);
-            let bg = if a.transparent { [0; 4] } else { [255; 4] };
-            // A title strip above each shape, inside the requested height.
-            let strip = if a.height > 72 { 36 } else { 0 };
-            let panel = |m: &TriMesh, c: &[[u8; 3]], w: u32, title: String| {
-                let mut o = options(w);
-                o.height = a.height - strip;
-                let im = tofu_render::render(m, c, &o)?;
-                if strip == 0 {
-                    return Ok(im);
-                }
-                Image::vstack(&[text_image(&title, w, strip, 17.0)?, im], bg)
-            };
+            if a.height <= 36 {
+                return Err(CliError::new(format!(
+                    "--height {} leaves no room under the 36-pixel titles",
+                    a.height
+                )));
+            }
             let name = |p: &Path| {
                 p.file_name()
                     .map(|n| n.to_string_lossy().into_owned())
                     .unwrap_or_default()
             };
-            let left = panel(
-                &mesh2,
-                &colors2,
-                half,
-                format!("texture on {}", name(target)),
-            )
-            .map_err(render_err)?;
-            let right = panel(
+            let mut o = options((total / 2).max(1));
+            o.height = a.height - 36;
+            let target_title = format!("texture on {}", name(target));
+            let source_title = format!("pulled back to {} through the map", name(&a.mesh));
+            tofu_render::texture_transfer_row(
+                (&target_title, &mesh2, &colors2),
                 &mesh,
-                &colors,
-                (total - half).max(1),
-                format!("pulled back to {} through the map", name(&a.mesh)),
+                &[(&source_title, &p2p)],
+                &o,
             )
-            .map_err(render_err)?;
-            Image::hstack(&[left, right], bg).map_err(render_err)?
+            .map_err(render_err)?
         }
         _ => {
             let o = options(a.width.unwrap_or(per_shape));
@@ -253,28 +241,21 @@ pub fn optimization_figure(
     path: &Path,
 ) -> Result<(), CliError> {
     let height = 480;
-    let all: Vec<f64> = panels
-        .iter()
-        .flat_map(|(_, _, f)| f.iter().copied())
-        .collect();
-    let (lo, hi) = ValueRange::Auto.resolve(&all).map_err(render_err)?;
-    let range = ValueRange::Given(lo, hi);
-    let mut meshes = Vec::new();
-    for (title, mesh, f) in panels {
-        let options = RenderOptions {
-            width: 520,
-            height: height - 60,
-            views: vec![View::FRONT, View::new(60.0, 20.0).map_err(render_err)?],
-            ..Default::default()
-        };
-        let im = tofu_render::render_function(mesh, f, ColorMap::Viridis, range, &options)
-            .map_err(render_err)?;
-        meshes.push(tofu_render::titled(&im, title).map_err(render_err)?);
-    }
-    let row = Image::hstack(&meshes, [255; 4]).map_err(render_err)?;
-    let bar = tofu_render::colorbar(ColorMap::Viridis, lo, hi, "function value", row.width(), 60)
-        .map_err(render_err)?;
-    let mut images = vec![Image::vstack(&[row, bar], [255; 4]).map_err(render_err)?];
+    let options = RenderOptions {
+        width: 520,
+        height: height - 70,
+        views: vec![View::FRONT, View::new(60.0, 20.0).map_err(render_err)?],
+        ..Default::default()
+    };
+    let row = tofu_render::function_row(
+        panels,
+        ColorMap::Viridis,
+        ValueRange::Auto,
+        &options,
+        Some("function value"),
+    )
+    .map_err(render_err)?;
+    let mut images = vec![row];
     let series: Vec<DiagramSeries> = diagrams
         .iter()
         .map(|(label, d)| DiagramSeries::from_diagram(*label, d))
