@@ -4,8 +4,10 @@
 //! cargo run --release -p tofu-topo --example bench_refine -- [DATA_DIR] [ROUNDS] [SRC] [DST]
 //! ```
 //!
-//! or, over the first `N` pairs of `DATA_DIR/pairs_100.txt`, mean errors of `init`, `proj` and the
-//! listed variants (`topo`, `both`, `cont`, `target`, `data:W`, `it:N`, comma-separated):
+//! or, over the first `N` pairs of `DATA_DIR/pairs_100.txt`, mean errors of `init` and the listed
+//! variants (comma-separated; each a `+`-joined list of modifiers of the 7.4 defaults: `topo`,
+//! `proj`, `both`, `target`, `cont`, `w2`, `farthest`, `adjoint`, `data:W`, `prox:W`, `lap:W`,
+//! `it:N`, `cw:W` (continuity weight), e.g. `proj,topo,both+prox:1`):
 //!
 //! ```text
 //! cargo run --release -p tofu-topo --example bench_refine -- --pairs N [VARIANTS] [ROUNDS] [SEED]
@@ -32,7 +34,8 @@ use tofu_geometry::io::read_mesh;
 use tofu_persistence::Graph;
 use tofu_topo::continuity::MapEnergy;
 use tofu_topo::refine::{
-    refine_74, Carrier, DataTerm, RefineOptions, RefinePair, Refinement, PAPER_74_REGIONS,
+    refine_74, Carrier, Conversion, DataTerm, RefineOptions, RefinePair, Refinement, SeedSampling,
+    PAPER_74_REGIONS,
 };
 
 type Res<T> = Result<T, Box<dyn std::error::Error>>;
@@ -85,48 +88,44 @@ fn prepare(p1: &std::path::Path, p2: &std::path::Path, k: usize) -> Res<Prepared
     })
 }
 
+/// Options of a variant name: modifiers joined by `+` applied to the 7.4 defaults, e.g.
+/// `both+data:1+it:40` (`topo`, `proj`, `both`, `target`, `cont`, `w2`, `farthest`, `adjoint`,
+/// `data:W`, `prox:W`, `lap:W`, `it:N`, `cw:W`).
 fn variant(name: &str, p: &Prepared, k: usize, seed: u64) -> Res<RefineOptions> {
-    let base = RefineOptions {
+    let mut o = RefineOptions {
         seed,
         ..RefineOptions::default()
     };
-    Ok(match name {
-        "topo" => base,
-        "proj" => base.projection_only(),
-        "both" => RefineOptions {
-            carrier: Carrier::Both,
-            ..base
-        },
-        "target" => RefineOptions {
-            carrier: Carrier::Target,
-            ..base
-        },
-        "cont" => RefineOptions {
-            energy: MapEnergy::Cont,
-            ..base
-        },
-        _ if name.starts_with("data:") => {
-            let w: f64 = name[5..].parse()?;
-            RefineOptions {
-                data: Some(DataTerm::from_descriptors(
-                    w,
+    for m in name.split('+') {
+        let arg = m.split_once(':').map(|(_, v)| v);
+        match m.split(':').next().unwrap_or("") {
+            "topo" => {}
+            "proj" => o.iterations = 0,
+            "both" => o.carrier = Carrier::Both,
+            "target" => o.carrier = Carrier::Target,
+            "cont" => o.energy = MapEnergy::Cont,
+            "w2" => o.energy = MapEnergy::ContW2,
+            "farthest" => o.sampling = SeedSampling::Farthest,
+            "adjoint" => o.conversion = Conversion::Adjoint,
+            "data" => {
+                o.data = Some(DataTerm::from_descriptors(
+                    arg.ok_or("data:W")?.parse()?,
                     &p.b1,
                     p.desc.d1.as_ref(),
                     k,
                     &p.b2,
                     p.desc.d2.as_ref(),
                     k,
-                )?),
-                iterations: 40,
-                ..base
+                )?)
             }
+            "prox" => o.proximity = arg.ok_or("prox:W")?.parse()?,
+            "lap" => o.laplacian = arg.ok_or("lap:W")?.parse()?,
+            "it" => o.iterations = arg.ok_or("it:N")?.parse()?,
+            "cw" => o.continuity_weight = arg.ok_or("cw:W")?.parse()?,
+            _ => return Err(format!("unknown variant modifier {m}").into()),
         }
-        _ if name.starts_with("it:") => RefineOptions {
-            iterations: name[3..].parse()?,
-            ..base
-        },
-        _ => return Err(format!("unknown variant {name}").into()),
-    })
+    }
+    Ok(o)
 }
 
 fn pairs_mode(dir: &std::path::Path, args: &[String]) -> Res<()> {
@@ -191,7 +190,8 @@ fn pairs_mode(dir: &std::path::Path, args: &[String]) -> Res<()> {
                 .sum::<f64>()
                 / rounds.max(1) as f64;
             line.push_str(&format!(
-                ", \"{v}\": {e:.5}, \"{v}_seconds\": {secs:.3}, \"{v}_moved\": {moved:.3}, \"{v}_energy_reduction\": {reduction:.3}"
+                ", \"{v}\": {e:.5}, \"{v}_seconds\": {secs:.3}, \"{v}_moved\": {moved:.3}, \"{v}_energy_reduction\": {reduction:.3}, \"{v}_energy0\": {:.4e}",
+                r.rounds.first().map_or(f64::NAN, |l| l.energy_before)
             ));
         }
         let init = init.unwrap_or(f64::NAN);
@@ -268,13 +268,16 @@ fn main() -> Res<()> {
         for l in &r.rounds {
             println!(
                 "{{\"method\": \"{name}\", \"round\": {}, \"energy_before\": {:.6e}, \"energy_after\": {:.6e}, \
-                 \"energy_after_projection\": {:.6e}, \"iterations\": {}, \"evaluations\": {}, \
+                 \"energy_after_projection\": {:.6e}, \"norm_before\": {:.4}, \"norm_after\": {:.4}, \"change\": {:.4}, \"iterations\": {}, \"evaluations\": {}, \
                  \"moved_fraction\": {:.4}, \"seconds_regions\": {:.4}, \"seconds_energy\": {:.4}, \
                  \"seconds_optimizer\": {:.4}, \"seconds_conversion\": {:.4}, \"seconds_round\": {:.4}}}",
                 l.round,
                 l.energy_before,
                 l.energy_after,
                 l.energy_after_projection,
+                l.norm_before,
+                l.norm_after,
+                l.change,
                 l.iterations,
                 l.evaluations,
                 l.moved_fraction,

@@ -8,8 +8,9 @@
 //!    seed derived from [`RefineOptions::seed`] and the round index only
 //!    ([`round_seed`]), and their geodesic Voronoi cells ([`crate::regions::geodesic_regions`]);
 //! 2. **energy**: at most [`RefineOptions::iterations`] L-BFGS iterations on
-//!    `E(C) = E_cont-kind(C) + w ||C A - B||_F^2` ([`crate::continuity`], [`DataTerm`]) from the
-//!    current `C`;
+//!    `E(C) = E_cont-kind(C) + w ||C A - B||_F^2 + w_p ||C - C_start||_F^2 + w_l sum_ij M_ij C_ij^2`
+//!    ([`crate::continuity`], [`DataTerm`], [`RefineOptions::proximity`],
+//!    [`RefineOptions::laplacian`]; the last three off by default) from the current `C`;
 //! 3. **projection**: `C -> p2p_21 -> C`, i.e. `p2p_21 = ` the point map of `C` ([`Conversion`]),
 //!    then `C = Phi2^+ Pi_21 Phi1` ([`tofu_fmaps::convert::fmap_12_from_p2p_21`]).
 //!
@@ -42,7 +43,7 @@ use faer::{Accum, Mat, MatRef, Par};
 use std::time::Instant;
 use tofu_fmaps::convert::{fmap_12_from_p2p_21, p2p_21_from_fmap_12_adjoint};
 use tofu_fmaps::nearest::{nearest_rows, nearest_rows_clustered, PointClusters};
-use tofu_fmaps::solve::constant_first_column;
+use tofu_fmaps::solve::{constant_first_column, laplacian_mask, LaplacianMask};
 use tofu_fmaps::FmapError;
 use tofu_geometry::eigen::Eigenbasis;
 use tofu_geometry::geodesic::HeatGeodesics;
@@ -257,8 +258,19 @@ pub struct RefineOptions {
     pub carrier: Carrier,
     /// The conversion of the projection step [nearest, the paper's basic procedure].
     pub conversion: Conversion,
+    /// Weight of the continuity energy [1]. `0` with a regulariser below gives the ablation
+    /// "L-BFGS on the regularisers alone" (the energy is then only evaluated for the log).
+    pub continuity_weight: f64,
     /// Optional descriptor-preservation term [none, i.e. weight 0].
     pub data: Option<DataTerm>,
+    /// Weight `w_p` of the proximity term `w_p ||C - C_start||_F^2`, `C_start` the round's starting
+    /// map: a trust region that keeps L-BFGS near the map it started from [0].
+    pub proximity: f64,
+    /// Weight `w_l` of Laplacian commutativity `w_l sum_ij M_ij C_ij^2` with the mask `M` of
+    /// [`RefineOptions::laplacian_mask`] on the spectra normalised as in the fmaps solve [0].
+    pub laplacian: f64,
+    /// The mask of the Laplacian term [`LaplacianMask::Resolvent`]` { gamma: 0.5 }`, pyFM's].
+    pub laplacian_mask: LaplacianMask,
     /// The L-BFGS settings [memory 10, weak Wolfe, `gradient_tolerance = 1e-10`,
     /// `energy_tolerance = 1e-12`]; `max_iterations` and `max_evaluations` are replaced by
     /// `iterations` and `10 * iterations`.
@@ -274,7 +286,11 @@ impl Default for RefineOptions {
             energy: MapEnergy::Persist,
             carrier: Carrier::Source,
             conversion: Conversion::Nearest,
+            continuity_weight: 1.0,
             data: None,
+            proximity: 0.0,
+            laplacian: 0.0,
+            laplacian_mask: LaplacianMask::Resolvent { gamma: 0.5 },
             lbfgs: LbfgsOptions {
                 gradient_tolerance: 1e-10,
                 energy_tolerance: 1e-12,
@@ -313,6 +329,14 @@ pub struct RoundLog {
     pub energy_after: f64,
     /// Energy of the same regions at the projected map that ends the round.
     pub energy_after_projection: f64,
+    /// Frobenius norm of the round's starting map `||C||_F`.
+    pub norm_before: f64,
+    /// Frobenius norm after L-BFGS (before the projection). The continuity energies vanish as the
+    /// non-constant columns shrink to zero, so a falling norm means the energy was lowered by
+    /// shrinking the map rather than by making it more continuous.
+    pub norm_after: f64,
+    /// `||C_after - C_before||_F`: how far L-BFGS moved the map (0 when it did not run).
+    pub change: f64,
     /// L-BFGS iterations taken.
     pub iterations: usize,
     /// Energy evaluations by L-BFGS.
@@ -581,18 +605,64 @@ pub fn round_seed(seed: u64, round: usize) -> u64 {
     splitmix(seed.wrapping_add((round as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)))
 }
 
+/// The quadratic terms beside the continuity energy, for one round.
+struct Extra<'x> {
+    /// Weight of the continuity energies.
+    continuity: f64,
+    data: Option<&'x DataTerm>,
+    /// `(w, C_start)`: `w ||C - C_start||_F^2`.
+    proximity: Option<(f64, &'x Mat<f64>)>,
+    /// `(w, M)`: `w sum_ij M_ij C_ij^2`.
+    laplacian: Option<(f64, &'x Mat<f64>)>,
+}
+
 fn total_energy(
     energies: &mut [ContinuityEnergy<'_>],
-    data: Option<&DataTerm>,
+    extra: &Extra<'_>,
     c: MatRef<'_, f64>,
     mut grad: Option<&mut [f64]>,
 ) -> Result<f64, TopoError> {
     let mut e = 0.0;
-    for en in energies.iter_mut() {
-        e += en.evaluate(c, grad.as_deref_mut())?;
+    let rows = c.nrows();
+    if extra.continuity == 1.0 {
+        for en in energies.iter_mut() {
+            e += en.evaluate(c, grad.as_deref_mut())?;
+        }
+    } else if extra.continuity > 0.0 {
+        let mut scratch = grad.as_ref().map(|g| vec![0.0; g.len()]);
+        for en in energies.iter_mut() {
+            e += extra.continuity * en.evaluate(c, scratch.as_deref_mut())?;
+        }
+        if let (Some(g), Some(s)) = (grad.as_deref_mut(), scratch) {
+            for (gi, si) in g.iter_mut().zip(s) {
+                *gi += extra.continuity * si;
+            }
+        }
     }
-    if let Some(d) = data {
-        e += d.value_and_gradient(c, grad);
+    if let Some(d) = extra.data {
+        e += d.value_and_gradient(c, grad.as_deref_mut());
+    }
+    if let Some((w, start)) = extra.proximity {
+        for j in 0..c.ncols() {
+            for i in 0..rows {
+                let d = c[(i, j)] - start[(i, j)];
+                e += w * d * d;
+                if let Some(g) = grad.as_deref_mut() {
+                    g[i + rows * j] += 2.0 * w * d;
+                }
+            }
+        }
+    }
+    if let Some((w, m)) = extra.laplacian {
+        for j in 0..c.ncols() {
+            for i in 0..rows {
+                let v = c[(i, j)];
+                e += w * m[(i, j)] * v * v;
+                if let Some(g) = grad.as_deref_mut() {
+                    g[i + rows * j] += 2.0 * w * m[(i, j)] * v;
+                }
+            }
+        }
     }
     Ok(e)
 }
@@ -644,6 +714,29 @@ pub fn refine(
     let mut p2p = initial_p2p_21.clone();
     let mut rounds = Vec::with_capacity(regions_per_round.len());
     let data = options.data.as_ref().filter(|d| d.weight > 0.0);
+    for (name, w) in [
+        ("continuity", options.continuity_weight),
+        ("proximity", options.proximity),
+        ("laplacian", options.laplacian),
+    ] {
+        if !(w >= 0.0 && w.is_finite()) {
+            return Err(TopoError::InvalidArgument(format!(
+                "{name} weight {w} must be finite and >= 0"
+            )));
+        }
+    }
+    let mask = if options.laplacian > 0.0 {
+        Some(
+            laplacian_mask(
+                &pair.basis1.eigenvalues[..k1],
+                &pair.basis2.eigenvalues[..k2],
+                options.laplacian_mask,
+            )
+            .map_err(fmap_error)?,
+        )
+    } else {
+        None
+    };
     let free = k2 * (k1 - 1);
     for (round, &n) in regions_per_round.iter().enumerate() {
         let seed = round_seed(options.seed, round);
@@ -651,8 +744,16 @@ pub fn refine(
         let (mut energies, seeds1, seeds2) = pair.round_energies(n, seed, options)?;
         let seconds_regions = t.elapsed().as_secs_f64();
 
+        let norm_before = c.norm_l2();
+        let c_start = c.clone();
+        let extra = Extra {
+            continuity: options.continuity_weight,
+            data,
+            proximity: (options.proximity > 0.0).then_some((options.proximity, &c_start)),
+            laplacian: mask.as_ref().map(|m| (options.laplacian, m)),
+        };
         let t = Instant::now();
-        let energy_before = total_energy(&mut energies, data, c.as_ref(), None)?;
+        let energy_before = total_energy(&mut energies, &extra, c.as_ref(), None)?;
         let mut seconds_energy = t.elapsed().as_secs_f64();
         let mut seconds_optimizer = 0.0;
         let (mut energy_after, mut iterations, mut evaluations, mut stop) =
@@ -675,7 +776,7 @@ pub fn refine(
                         }
                     }
                     full.iter_mut().for_each(|v| *v = 0.0);
-                    let e = total_energy(&mut energies, data, cm.as_ref(), Some(&mut full))
+                    let e = total_energy(&mut energies, &extra, cm.as_ref(), Some(&mut full))
                         .unwrap_or(f64::NAN);
                     g.copy_from_slice(&full[k2..]);
                     inner += ti.elapsed().as_secs_f64();
@@ -698,6 +799,8 @@ pub fn refine(
             stop = Some(report.stop);
         }
 
+        let norm_after = c.norm_l2();
+        let change = (&c - &c_start).norm_l2();
         let t = Instant::now();
         let next = pair.p2p_21(c.as_ref(), options.conversion)?;
         c = pair.fmap_12(&next)?;
@@ -707,7 +810,7 @@ pub fn refine(
         p2p = next;
 
         let t = Instant::now();
-        let energy_after_projection = total_energy(&mut energies, data, c.as_ref(), None)?;
+        let energy_after_projection = total_energy(&mut energies, &extra, c.as_ref(), None)?;
         seconds_energy += t.elapsed().as_secs_f64();
         rounds.push(RoundLog {
             round,
@@ -718,6 +821,9 @@ pub fn refine(
             energy_before,
             energy_after,
             energy_after_projection,
+            norm_before,
+            norm_after,
+            change,
             iterations,
             evaluations,
             stop,

@@ -200,6 +200,14 @@ fn every_option_runs_and_keeps_the_constraint() {
             iterations: 30,
             ..RefineOptions::default()
         },
+        RefineOptions {
+            continuity_weight: 0.5,
+            proximity: 0.3,
+            laplacian: 2.0,
+            laplacian_mask: tofu_fmaps::solve::LaplacianMask::Squared,
+            carrier: Carrier::Both,
+            ..RefineOptions::default()
+        },
     ];
     for (v, opts) in variants.iter().enumerate() {
         let r = refine(&pr, c0.as_ref(), &[4, 6], opts).unwrap();
@@ -286,4 +294,58 @@ fn bad_input_is_an_error() {
         k
     )
     .is_err());
+}
+
+#[test]
+fn regularisers_alone_reach_their_closed_form_minimum() {
+    // With the continuity energy off, E(C) = w_p ||C - C0||^2 + w_l sum M_ij C_ij^2 over the free
+    // columns is separable: C_ij = w_p C0_ij / (w_p + w_l M_ij), minimum
+    // sum w_p w_l M_ij C0_ij^2 / (w_p + w_l M_ij) (+ the fixed first column's terms). L-BFGS must
+    // reach it, which checks both gradients and the plumbing of the free columns.
+    let k = 12;
+    let p = pair(2, 16);
+    let pr = ctx(&p, k);
+    let mut c0 = start(&p, k, 0.2, 8);
+    for (i, v) in pr.constant_column().iter().enumerate() {
+        c0[(i, 0)] = *v;
+    }
+    let (wp, wl) = (0.7, 3.0);
+    let mask = tofu_fmaps::solve::laplacian_mask(
+        &p.s1.basis.eigenvalues[..k],
+        &p.s2.basis.eigenvalues[..k],
+        tofu_fmaps::solve::LaplacianMask::Resolvent { gamma: 0.5 },
+    )
+    .unwrap();
+    let mut expected = 0.0;
+    for j in 0..k {
+        for i in 0..k {
+            let (m, c) = (mask[(i, j)], c0[(i, j)]);
+            expected += if j == 0 {
+                wl * m * c * c
+            } else {
+                wp * wl * m * c * c / (wp + wl * m)
+            };
+        }
+    }
+    let opts = RefineOptions {
+        continuity_weight: 0.0,
+        proximity: wp,
+        laplacian: wl,
+        iterations: 500,
+        ..RefineOptions::default()
+    };
+    let r = refine(&pr, c0.as_ref(), &[3], &opts).unwrap();
+    let l = &r.rounds[0];
+    assert!(
+        (l.energy_after - expected).abs() <= 1e-9 * expected,
+        "L-BFGS reached {} but the minimum is {expected}",
+        l.energy_after
+    );
+    assert!(l.energy_before > l.energy_after);
+    assert!(column_residual(&p, &r.fmap_12) <= 1e-12);
+    let bad = RefineOptions {
+        proximity: -1.0,
+        ..RefineOptions::default()
+    };
+    assert!(refine(&pr, c0.as_ref(), &[3], &bad).is_err());
 }
