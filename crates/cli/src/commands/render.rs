@@ -233,7 +233,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
 
 /// The figure of `simplify --render` and `align --render`: each `(title, mesh, function)` panel
 /// rendered (front and side views) with one colour range over all of them, then the diagrams
-/// overlaid, then the energy against iteration (log scale); written as one PNG.
+/// overlaid, then the energy against iteration (log scale if it spans more than a factor 30);
+/// written as one PNG.
 pub fn optimization_figure(
     panels: &[(&str, &TriMesh, &[f64])],
     diagrams: &[(&str, &Diagram)],
@@ -264,7 +265,11 @@ pub fn optimization_figure(
     dp.width = height + 36;
     dp.height = height + 36;
     images.push(dp.to_image().map_err(render_err)?);
-    let log = energies.iter().any(|&e| e > 0.0);
+    // A log axis only when the energy falls by more than a factor 30 (below that, a log axis has
+    // at most one labelled tick).
+    let positive = energies.iter().copied().filter(|&e| e > 0.0);
+    let (lo, hi) = positive.fold((f64::INFINITY, 0.0f64), |(l, h), e| (l.min(e), h.max(e)));
+    let log = hi > 0.0 && hi / lo > 30.0;
     let mut ep = EnergyPlot::new(vec![EnergySeries::new("energy", energies.to_vec())])
         .with_title("energy against L-BFGS iteration");
     ep.log_y = log;
