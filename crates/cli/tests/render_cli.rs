@@ -116,6 +116,23 @@ fn render_draws_a_function_with_the_requested_size_and_views() {
     assert!(o.status.success(), "{}", stderr(&o));
     let im = png(&bar);
     assert_eq!((im.width(), im.height()), (300, 270));
+    // A wireframe darkens some pixels of the plain grey shape.
+    let wire = dir.path().join("w.png");
+    let o = tofu(&[
+        "render",
+        s(&m),
+        "--wireframe",
+        "--supersample",
+        "1",
+        "--width",
+        "200",
+        "--height",
+        "200",
+        "-o",
+        s(&wire),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(png(&wire).pixels().iter().filter(|p| p[0] < 70).count() > 100);
     // No function: a grey shape on white.
     let plain = dir.path().join("c.png");
     let o = tofu(&[

@@ -14,7 +14,7 @@ use tofu_render::texture::{
 };
 use tofu_render::{
     colorize, Background, ColorMap, DiagramPlot, DiagramSeries, EnergyPlot, EnergySeries, Image,
-    PlotFormat, RenderError, RenderOptions, UpAxis, ValueRange, View,
+    PlotFormat, RenderError, RenderOptions, UpAxis, ValueRange, View, Wireframe,
 };
 
 /// Arguments of `tofu render`.
@@ -63,6 +63,12 @@ pub struct Args {
     /// Transparent background instead of white.
     #[arg(long)]
     transparent: bool,
+    /// Draw the mesh's edges as thin dark lines.
+    #[arg(long)]
+    wireframe: bool,
+    /// Anti-aliasing: samples per pixel along each axis (1 to 4).
+    #[arg(long, default_value_t = 2)]
+    supersample: u32,
     /// Add a colour bar (70 pixels) under the picture, labelled with the function's file name.
     #[arg(long, requires = "function")]
     colorbar: bool,
@@ -142,6 +148,11 @@ pub fn run(a: Args) -> Result<(), CliError> {
         height: a.height,
         views: views.clone(),
         up,
+        supersample: a.supersample,
+        wireframe: a.wireframe.then_some(Wireframe {
+            color: [40, 40, 40],
+            half_width: 0.5,
+        }),
         background: if a.transparent {
             Background::Transparent
         } else {
