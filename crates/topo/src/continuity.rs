@@ -42,7 +42,7 @@
 //! # Parallelism and memory
 //! Regions are evaluated in parallel (rayon), each with its own scratch (values, persistence
 //! workspace, gradient buffer) kept in the energy between calls, so an optimiser's evaluations
-//! allocate only the diagrams; the per-region results are then summed in region order, so the
+//! allocate only the diagrams and the energies' sparse gradients (and matchings); the per-region results are then summed in region order, so the
 //! value and the gradient are bit-identical whatever the number of threads.
 
 use crate::energy::DiagramEnergy;

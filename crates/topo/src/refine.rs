@@ -30,6 +30,31 @@
 //! rounding of the basis' first vector). This is the reduced problem that
 //! [`tofu_optim::minimize_projected`] would solve, without its projections.
 //!
+//! # Example
+//! ```
+//! use tofu_geometry::{shapes::{bumpy_sphere, perturbed}, geodesic::HeatGeodesics};
+//! use tofu_geometry::eigen::{laplace_beltrami_basis, EigenOptions};
+//! use tofu_persistence::Graph;
+//! use tofu_topo::refine::{refine_74, RefineOptions, RefinePair};
+//!
+//! let m1 = bumpy_sphere(2, 3, 1);
+//! let m2 = perturbed(&m1, 0.1, 2)?; // same vertex order: the ground truth is the identity
+//! let (k, eo) = (12, EigenOptions::default());
+//! let (b1, b2) = (laplace_beltrami_basis(&m1, k, &eo)?, laplace_beltrami_basis(&m2, k, &eo)?);
+//! let g1 = Graph::from_edges(m1.n_vertices(), &m1.edges())?;
+//! let g2 = Graph::from_edges(m2.n_vertices(), &m2.edges())?;
+//! let (h1, h2) = (HeatGeodesics::new(&m1)?, HeatGeodesics::new(&m2)?);
+//! let pair = RefinePair::new(&b1, &g1, &h1, &b2, &g2, &h2, k, k)?;
+//! let identity: Vec<usize> = (0..m2.n_vertices()).collect();
+//! let c0 = pair.fmap_12(&identity)?; // or the descriptor solve of tofu_fmaps
+//! let topo = refine_74(&pair, c0.as_ref(), 3, 5, &RefineOptions::default())?;
+//! let proj = refine_74(&pair, c0.as_ref(), 3, 5, &RefineOptions::default().projection_only())?;
+//! assert_eq!(topo.rounds[0].seeds1, proj.rounds[0].seeds1); // the same regions
+//! assert!(topo.rounds.iter().all(|r| r.energy_after <= r.energy_before));
+//! assert_eq!(topo.p2p_21.len(), m2.n_vertices());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! # Timing
 //! Every [`RoundLog`] splits its wall time into the region sampling (distance fields, cells,
 //! coefficients), the energy (every evaluation: L-BFGS's and the logged values) and the conversion

@@ -426,3 +426,61 @@ proptest! {
         prop_assert_eq!(images.ncols(), n);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// The repair of arbitrary labellings of a grid graph: after `keep_seed_components` every cell
+    /// is exactly the set a breadth-first search inside the cell reaches from its seed (the slow
+    /// reference), and after `attach_stranded` every vertex is labelled and every cell is still
+    /// connected.
+    #[test]
+    fn cell_repair_matches_breadth_first_reference(
+        labels0 in proptest::collection::vec(0usize..4, 36),
+        seed_picks in proptest::collection::vec(0usize..36, 4),
+    ) {
+        let mesh = tofu_geometry::shapes::grid(5, 5).unwrap();
+        let g = Graph::from_edges(mesh.n_vertices(), &mesh.edges()).unwrap();
+        // Distinct seeds, each labelled with its own index.
+        let mut seeds: Vec<usize> = Vec::new();
+        for s in seed_picks {
+            let mut v = s;
+            while seeds.contains(&v) {
+                v = (v + 1) % 36;
+            }
+            seeds.push(v);
+        }
+        let mut labels = labels0.clone();
+        for (r, &s) in seeds.iter().enumerate() {
+            labels[s] = r;
+        }
+        let before = labels.clone();
+        let removed = keep_seed_components(&g, &seeds, &mut labels).unwrap();
+        // Reference: BFS from each seed within its original label.
+        let mut expected = vec![NO_REGION; 36];
+        for (r, &s) in seeds.iter().enumerate() {
+            let mut queue = std::collections::VecDeque::from([s]);
+            expected[s] = r;
+            while let Some(v) = queue.pop_front() {
+                for &w in g.neighbors(v) {
+                    let w = w as usize;
+                    if expected[w] == NO_REGION && before[w] == r {
+                        expected[w] = r;
+                        queue.push_back(w);
+                    }
+                }
+            }
+        }
+        prop_assert_eq!(&labels, &expected);
+        prop_assert_eq!(removed, expected.iter().filter(|&&l| l == NO_REGION).count());
+        attach_stranded(&g, &mut labels).unwrap();
+        prop_assert!(labels.iter().all(|&l| l < seeds.len()));
+        let r = Regions {
+            seeds: seeds.clone(),
+            labels,
+            coefficients: Mat::zeros(1, seeds.len()),
+            stranded: removed,
+        };
+        assert_connected(&g, &r);
+    }
+}
