@@ -267,37 +267,38 @@ impl DataTerm {
     }
 }
 
-/// Options of [`refine_74`] and [`refine_73`]; every choice the paper leaves open, with the
-/// default in brackets.
+/// Options of [`refine_74`] and [`refine_73`]; every choice the paper leaves open, with its
+/// default.
 #[derive(Debug, Clone)]
 pub struct RefineOptions {
-    /// L-BFGS iterations per round [12, the paper's 7.4]; `0` is the ablation `proj`.
+    /// L-BFGS iterations per round (default: 12, the paper's 7.4); `0` is the ablation `proj`.
     pub iterations: usize,
-    /// Seed of the region draws [0]; round `t` uses [`round_seed`]`(seed, t)`.
+    /// Seed of the region draws (default: 0); round `t` uses [`round_seed`]`(seed, t)`.
     pub seed: u64,
-    /// How seeds are drawn [random].
+    /// How seeds are drawn (default: random).
     pub sampling: SeedSampling,
-    /// The energy of each region's image [`MapEnergy::Persist`, Eq. 11].
+    /// The energy of each region's image (default: [`MapEnergy::Persist`], Eq. 11).
     pub energy: MapEnergy,
-    /// Which shape carries the regions [source].
+    /// Which shape carries the regions (default: source).
     pub carrier: Carrier,
-    /// The conversion of the projection step [nearest, the paper's basic procedure].
+    /// The conversion of the projection step (default: nearest, the paper's basic procedure).
     pub conversion: Conversion,
-    /// Weight of the continuity energy [1]. `0` with a regulariser below gives the ablation
+    /// Weight of the continuity energy (default: 1). `0` with a regulariser below gives the ablation
     /// "L-BFGS on the regularisers alone" (the energy is then only evaluated for the log).
     pub continuity_weight: f64,
-    /// Optional descriptor-preservation term [none, i.e. weight 0].
+    /// Optional descriptor-preservation term (default: none, i.e. weight 0).
     pub data: Option<DataTerm>,
     /// Weight `w_p` of the proximity term `w_p ||C - C_start||_F^2`, `C_start` the round's starting
-    /// map: a trust region that keeps L-BFGS near the map it started from [0].
+    /// map: a trust region that keeps L-BFGS near the map it started from (default: 0).
     pub proximity: f64,
     /// Weight `w_l` of Laplacian commutativity `w_l sum_ij M_ij C_ij^2` with the mask `M` of
-    /// [`RefineOptions::laplacian_mask`] on the spectra normalised as in the fmaps solve [0].
+    /// [`RefineOptions::laplacian_mask`] on the spectra normalised as in the fmaps solve (default: 0).
     pub laplacian: f64,
-    /// The mask of the Laplacian term [`LaplacianMask::Resolvent`]` { gamma: 0.5 }`, pyFM's].
+    /// The mask of the Laplacian term (default: [`LaplacianMask::Resolvent`]` { gamma: 0.5 }`,
+    /// pyFM's).
     pub laplacian_mask: LaplacianMask,
-    /// The L-BFGS settings [memory 10, weak Wolfe, `gradient_tolerance = 1e-10`,
-    /// `energy_tolerance = 1e-12`]; `max_iterations` and `max_evaluations` are replaced by
+    /// The L-BFGS settings (default: memory 10, weak Wolfe, `gradient_tolerance = 1e-10`,
+    /// `energy_tolerance = 1e-12`); `max_iterations` and `max_evaluations` are replaced by
     /// `iterations` and `10 * iterations`.
     pub lbfgs: LbfgsOptions,
 }
