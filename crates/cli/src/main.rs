@@ -3,7 +3,6 @@
 //! Each subcommand lives in its own module under `commands/`; this file only parses arguments and
 //! turns any error into one line on standard error and exit code 1 (2 for usage errors, from clap).
 
-mod colormap;
 mod commands;
 mod error;
 mod files;

@@ -537,3 +537,55 @@ fn topo_methods_in_bench_and_match() {
         n2
     );
 }
+
+/// The README's first command at low resolution: every picture, the self-contained report, and the
+/// numbers it prints; a bad resolution is an error with nothing written.
+#[test]
+fn demo_writes_the_report_and_its_pictures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("demo");
+    let o = tofu(&["demo", "--resolution", "low", "--out", s(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    for m in ["init", "proj", "topo", "zoomout", "topo+zoomout"] {
+        assert!(
+            text.lines()
+                .any(|l| l.trim_start().starts_with(m) && l.contains("mean geodesic error")),
+            "{m} missing from:\n{text}"
+        );
+    }
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    for heading in [
+        "Simplification",
+        "Alignment",
+        "Functional maps",
+        "Continuity",
+    ] {
+        assert!(html.contains(heading), "{heading}");
+    }
+    assert!(html.matches("data:image/png;base64,").count() >= 9);
+    assert!(!html.contains("src=\"http"));
+    for f in [
+        "simplify.png",
+        "simplify_diagrams.png",
+        "simplify_energy.png",
+        "align.png",
+        "align_diagrams.png",
+        "texture_transfer.png",
+        "curves.png",
+        "region.png",
+        "region_diagrams.png",
+    ] {
+        let img = tofu_render::Image::from_png(&std::fs::read(out.join(f)).unwrap()).unwrap();
+        assert!(img.width() >= 300 && img.height() >= 300, "{f}");
+        assert!(img.distinct_colors() > 50, "{f} looks blank");
+    }
+    let curves = std::fs::read_to_string(out.join("curves.csv")).unwrap();
+    assert!(curves.starts_with("threshold,init,proj,topo,zoomout,topo+zoomout"));
+
+    let bad = dir.path().join("bad");
+    let o = tofu(&["demo", "--resolution", "huge", "--out", s(&bad)]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("--resolution"));
+    assert!(!bad.exists());
+}
