@@ -7,7 +7,7 @@
 //! or, over the first `N` pairs of `DATA_DIR/pairs_100.txt`, mean errors of `init` and the listed
 //! variants (comma-separated; each a `+`-joined list of modifiers of the 7.4 defaults: `topo`,
 //! `proj`, `both`, `target`, `cont`, `w2`, `farthest`, `adjoint`, `data:W`, `prox:W`, `lap:W`,
-//! `it:N`, `cw:W` (continuity weight), e.g. `proj,topo,both+prox:1`):
+//! `it:N`, `cw:W` (continuity weight), `guard[:TOL]`, e.g. `proj,topo,both+prox:1`):
 //!
 //! ```text
 //! cargo run --release -p tofu-topo --example bench_refine -- --pairs N [VARIANTS] [ROUNDS] [SEED]
@@ -34,8 +34,8 @@ use tofu_geometry::io::read_mesh;
 use tofu_persistence::Graph;
 use tofu_topo::continuity::MapEnergy;
 use tofu_topo::refine::{
-    refine_74, Carrier, Conversion, DataTerm, RefineOptions, RefinePair, Refinement, SeedSampling,
-    PAPER_74_REGIONS,
+    refine_74, Carrier, Conversion, DataTerm, Guard, RefineOptions, RefinePair, Refinement,
+    SeedSampling, PAPER_74_REGIONS,
 };
 
 type Res<T> = Result<T, Box<dyn std::error::Error>>;
@@ -90,7 +90,7 @@ fn prepare(p1: &std::path::Path, p2: &std::path::Path, k: usize) -> Res<Prepared
 
 /// Options of a variant name: modifiers joined by `+` applied to the 7.4 defaults, e.g.
 /// `both+data:1+it:40` (`topo`, `proj`, `both`, `target`, `cont`, `w2`, `farthest`, `adjoint`,
-/// `data:W`, `prox:W`, `lap:W`, `it:N`, `cw:W`).
+/// `data:W`, `prox:W`, `lap:W`, `it:N`, `cw:W`, `guard[:TOL]`).
 fn variant(name: &str, p: &Prepared, k: usize, seed: u64) -> Res<RefineOptions> {
     let mut o = RefineOptions {
         seed,
@@ -117,6 +117,20 @@ fn variant(name: &str, p: &Prepared, k: usize, seed: u64) -> Res<RefineOptions> 
                     p.desc.d2.as_ref(),
                     k,
                 )?)
+            }
+            "guard" => {
+                o.guard = Some(Guard {
+                    descriptors: DataTerm::from_descriptors(
+                        1.0,
+                        &p.b1,
+                        p.desc.d1.as_ref(),
+                        k,
+                        &p.b2,
+                        p.desc.d2.as_ref(),
+                        k,
+                    )?,
+                    tolerance: arg.map_or(Ok(0.0), str::parse)?,
+                })
             }
             "prox" => o.proximity = arg.ok_or("prox:W")?.parse()?,
             "lap" => o.laplacian = arg.ok_or("lap:W")?.parse()?,
@@ -193,6 +207,8 @@ fn pairs_mode(dir: &std::path::Path, args: &[String]) -> Res<()> {
                 ", \"{v}\": {e:.5}, \"{v}_seconds\": {secs:.3}, \"{v}_moved\": {moved:.3}, \"{v}_energy_reduction\": {reduction:.3}, \"{v}_energy0\": {:.4e}",
                 r.rounds.first().map_or(f64::NAN, |l| l.energy_before)
             ));
+            let fallbacks = r.rounds.iter().filter(|l| l.fell_back).count();
+            line.push_str(&format!(", \"{v}_fallbacks\": {fallbacks}"));
         }
         let init = init.unwrap_or(f64::NAN);
         sums[0] += init / pairs.len() as f64;
@@ -269,7 +285,7 @@ fn main() -> Res<()> {
             println!(
                 "{{\"method\": \"{name}\", \"round\": {}, \"energy_before\": {:.6e}, \"energy_after\": {:.6e}, \
                  \"energy_after_projection\": {:.6e}, \"norm_before\": {:.4}, \"norm_after\": {:.4}, \"change\": {:.4}, \"iterations\": {}, \"evaluations\": {}, \
-                 \"moved_fraction\": {:.4}, \"seconds_regions\": {:.4}, \"seconds_energy\": {:.4}, \
+                 \"fell_back\": {}, \"moved_fraction\": {:.4}, \"seconds_regions\": {:.4}, \"seconds_energy\": {:.4}, \
                  \"seconds_optimizer\": {:.4}, \"seconds_conversion\": {:.4}, \"seconds_round\": {:.4}}}",
                 l.round,
                 l.energy_before,
@@ -280,6 +296,7 @@ fn main() -> Res<()> {
                 l.change,
                 l.iterations,
                 l.evaluations,
+                l.fell_back,
                 l.moved_fraction,
                 l.seconds_regions,
                 l.seconds_energy,

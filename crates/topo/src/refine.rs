@@ -231,6 +231,21 @@ impl DataTerm {
         Ok(self.value_and_gradient(c, grad))
     }
 
+    /// The unweighted residual `||C A - B||_F^2` (shapes checked by the caller).
+    fn residual(&self, c: MatRef<'_, f64>) -> f64 {
+        let mut r = Mat::zeros(c.nrows(), self.a.ncols());
+        matmul(
+            r.as_mut(),
+            Accum::Replace,
+            c,
+            self.a.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        r -= &self.b;
+        r.squared_norm_l2()
+    }
+
     fn value_and_gradient(&self, c: MatRef<'_, f64>, grad: Option<&mut [f64]>) -> f64 {
         if self.weight == 0.0 {
             return 0.0;
@@ -267,6 +282,21 @@ impl DataTerm {
     }
 }
 
+/// A safety net for the energy step. The continuity energies cannot tell a map from its mirror
+/// image (a left-right flip is as continuous as the ground truth), and on FAUST a few rounds of
+/// `topo` sometimes carry a partly flipped map to a fully flipped one. With a guard, each round also
+/// projects its *starting* map (the `proj` step, one more conversion) and keeps that instead of
+/// the optimised-and-projected map when the latter's descriptor residual
+/// `||C A - B||_F^2` ([`DataTerm`]; its weight is ignored) exceeds `(1 + tolerance)` times the
+/// former's. The residual carries landmark descriptors, which do see the flip.
+#[derive(Debug, Clone)]
+pub struct Guard {
+    /// The reduced descriptors `A`, `B` of the residual (the weight is not used).
+    pub descriptors: DataTerm,
+    /// Relative tolerance `>= 0` (0: keep the optimised map only if its residual is not larger).
+    pub tolerance: f64,
+}
+
 /// Options of [`refine_74`] and [`refine_73`]; every choice the paper leaves open, with its
 /// default.
 #[derive(Debug, Clone)]
@@ -288,6 +318,8 @@ pub struct RefineOptions {
     pub continuity_weight: f64,
     /// Optional descriptor-preservation term (default: none, i.e. weight 0).
     pub data: Option<DataTerm>,
+    /// Optional safety net against the energy pushing a map to a global flip (default: none).
+    pub guard: Option<Guard>,
     /// Weight `w_p` of the proximity term `w_p ||C - C_start||_F^2`, `C_start` the round's starting
     /// map: a trust region that keeps L-BFGS near the map it started from (default: 0).
     pub proximity: f64,
@@ -314,6 +346,7 @@ impl Default for RefineOptions {
             conversion: Conversion::Nearest,
             continuity_weight: 1.0,
             data: None,
+            guard: None,
             proximity: 0.0,
             laplacian: 0.0,
             laplacian_mask: LaplacianMask::Resolvent { gamma: 0.5 },
@@ -363,6 +396,8 @@ pub struct RoundLog {
     pub norm_after: f64,
     /// `||C_after - C_before||_F`: how far L-BFGS moved the map (0 when it did not run).
     pub change: f64,
+    /// Whether the [`Guard`] replaced the round's result by the projection of its starting map.
+    pub fell_back: bool,
     /// L-BFGS iterations taken.
     pub iterations: usize,
     /// Energy evaluations by L-BFGS.
@@ -751,6 +786,24 @@ pub fn refine(
             )));
         }
     }
+    if let Some(g) = &options.guard {
+        let d = &g.descriptors;
+        if d.a.nrows() != k1 || d.b.nrows() != k2 || d.a.ncols() != d.b.ncols() {
+            return Err(TopoError::InvalidArgument(format!(
+                "guard descriptors A is {} x {} and B {} x {}, the map is {k2} x {k1}",
+                d.a.nrows(),
+                d.a.ncols(),
+                d.b.nrows(),
+                d.b.ncols()
+            )));
+        }
+        if !(g.tolerance >= 0.0) {
+            return Err(TopoError::InvalidArgument(format!(
+                "guard tolerance {} must be >= 0",
+                g.tolerance
+            )));
+        }
+    }
     let mask = if options.laplacian > 0.0 {
         Some(
             laplacian_mask(
@@ -828,8 +881,22 @@ pub fn refine(
         let norm_after = c.norm_l2();
         let change = (&c - &c_start).norm_l2();
         let t = Instant::now();
-        let next = pair.p2p_21(c.as_ref(), options.conversion)?;
+        let mut next = pair.p2p_21(c.as_ref(), options.conversion)?;
         c = pair.fmap_12(&next)?;
+        let mut fell_back = false;
+        if let Some(guard) = &options.guard {
+            if options.iterations > 0 {
+                let proj_p2p = pair.p2p_21(c_start.as_ref(), options.conversion)?;
+                let proj_c = pair.fmap_12(&proj_p2p)?;
+                let r_topo = guard.descriptors.residual(c.as_ref());
+                let r_proj = guard.descriptors.residual(proj_c.as_ref());
+                if r_topo > (1.0 + guard.tolerance) * r_proj {
+                    next = proj_p2p;
+                    c = proj_c;
+                    fell_back = true;
+                }
+            }
+        }
         let seconds_conversion = t.elapsed().as_secs_f64();
         let moved = next.iter().zip(&p2p).filter(|(a, b)| a != b).count();
         let moved_fraction = moved as f64 / next.len().max(1) as f64;
@@ -850,6 +917,7 @@ pub fn refine(
             norm_before,
             norm_after,
             change,
+            fell_back,
             iterations,
             evaluations,
             stop,

@@ -13,7 +13,7 @@ use tofu_fmaps::convert::{fmap_12_from_p2p_21, p2p_21_from_fmap_12};
 use tofu_fmaps::solve::constant_first_column;
 use tofu_topo::continuity::MapEnergy;
 use tofu_topo::refine::{
-    refine, refine_73, refine_74, round_seed, Carrier, Conversion, DataTerm, RefineOptions,
+    refine, refine_73, refine_74, round_seed, Carrier, Conversion, DataTerm, Guard, RefineOptions,
     RefinePair, SeedSampling, PAPER_73_REGIONS,
 };
 
@@ -345,6 +345,85 @@ fn regularisers_alone_reach_their_closed_form_minimum() {
     assert!(column_residual(&p, &r.fmap_12) <= 1e-12);
     let bad = RefineOptions {
         proximity: -1.0,
+        ..RefineOptions::default()
+    };
+    assert!(refine(&pr, c0.as_ref(), &[3], &bad).is_err());
+}
+
+#[test]
+fn guard_falls_back_to_the_projection_or_stays_out_of_the_way() {
+    let k = 14;
+    let p = pair(3, 20);
+    let pr = ctx(&p, k);
+    let c0 = start(&p, k, 0.08, 6);
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let d1 = Mat::from_fn(p.s1.basis.n(), 5, |_, _| rng.random_range(-1.0..1.0));
+    let descriptors = DataTerm::from_descriptors(
+        1.0,
+        &p.s1.basis,
+        d1.as_ref(),
+        k,
+        &p.s2.basis,
+        d1.as_ref(),
+        k,
+    )
+    .unwrap();
+    let plain = refine_74(&pr, c0.as_ref(), 3, 5, &RefineOptions::default()).unwrap();
+    // An infinite tolerance never falls back: the result is the unguarded one.
+    let lax = RefineOptions {
+        guard: Some(Guard {
+            descriptors: descriptors.clone(),
+            tolerance: f64::INFINITY,
+        }),
+        ..RefineOptions::default()
+    };
+    let r = refine_74(&pr, c0.as_ref(), 3, 5, &lax).unwrap();
+    assert!(r.rounds.iter().all(|l| !l.fell_back));
+    assert_eq!(r.p2p_21, plain.p2p_21);
+    // A strict guard: every round's result has a residual no larger than the projection of its
+    // starting map, and a round that fell back ends exactly at that projection.
+    let strict = RefineOptions {
+        guard: Some(Guard {
+            descriptors: descriptors.clone(),
+            tolerance: 0.0,
+        }),
+        ..RefineOptions::default()
+    };
+    let mut c = c0.clone();
+    for (i, v) in pr.constant_column().iter().enumerate() {
+        c[(i, 0)] = *v;
+    }
+    let proj_p2p = pr.p2p_21(c.as_ref(), Conversion::Nearest).unwrap();
+    let proj_c = pr.fmap_12(&proj_p2p).unwrap();
+    let res = |m: &Mat<f64>| descriptors.evaluate(m.as_ref(), None).unwrap();
+    let mut fell_back = 0;
+    for seed in 0..6 {
+        let one = refine(
+            &pr,
+            c.as_ref(),
+            &[5],
+            &RefineOptions {
+                seed,
+                ..strict.clone()
+            },
+        )
+        .unwrap();
+        assert!(
+            res(&one.fmap_12) <= res(&proj_c) * (1.0 + 1e-12),
+            "seed {seed}"
+        );
+        if one.rounds[0].fell_back {
+            fell_back += 1;
+            assert_eq!(one.p2p_21, proj_p2p);
+            assert_eq!(one.fmap_12, proj_c);
+        }
+    }
+    eprintln!("strict guard: fell back in {fell_back} of 6 rounds");
+    let bad = RefineOptions {
+        guard: Some(Guard {
+            descriptors,
+            tolerance: -1.0,
+        }),
         ..RefineOptions::default()
     };
     assert!(refine(&pr, c0.as_ref(), &[3], &bad).is_err());
