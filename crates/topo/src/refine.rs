@@ -797,7 +797,7 @@ pub fn refine(
                 d.b.ncols()
             )));
         }
-        if !(g.tolerance >= 0.0) {
+        if g.tolerance.is_nan() || g.tolerance < 0.0 {
             return Err(TopoError::InvalidArgument(format!(
                 "guard tolerance {} must be >= 0",
                 g.tolerance
