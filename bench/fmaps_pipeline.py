@@ -25,7 +25,9 @@ category and the median seconds of each pyFM stage beside ours.
 Meshes are loaded by pyFM's TriMesh without rescaling or centring (its defaults); the landmark 4661 is
 the same vertex index on both shapes (FAUST registrations share the template's indexing).
 
-Options: --pairs FILE, --limit N (0 = all), --methods init[,icp,zoomout] (pyFM's refinements are
+Options: --pairs FILE, --limit N (0 = all), --offset N (skip the first N pairs, to split a run),
+--cache DIR (per-pair pyFM results, reused: split or resume a long run), --ours PAIRS_CSV (our
+errors from an earlier `tofu bench` instead of running it), --methods init[,icp,zoomout] (pyFM's refinements are
 skipped when not asked for), --k-descr K (pyFM's descriptor eigenpairs, default 128; also
 passed to tofu bench as --descriptor-k K), --bench-args "..." (extra arguments for tofu bench; a
 --descriptor-k there overrides the one above), --skip-tofu,
@@ -163,11 +165,17 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--pairs", default=os.path.join(DATA, "faust", "pairs_100.txt"))
     ap.add_argument("--limit", type=int, default=10)
+    ap.add_argument("--offset", type=int, default=0, help="skip the first N pairs (to split a run)")
     ap.add_argument("--methods", default="init")
     ap.add_argument("--k-descr", type=int, default=128)
     ap.add_argument("--bench-args", default="")
     ap.add_argument("--skip-tofu", action="store_true")
     ap.add_argument("--dump", default=None)
+    ap.add_argument("--cache", default=None,
+                    help="directory of per-pair pyFM results (SOURCE_TARGET.json): reused if there, "
+                         "written if not, so a long run can be split or resumed")
+    ap.add_argument("--ours", default=None,
+                    help="read our errors from this tofu bench pairs.csv instead of running tofu bench")
     args = ap.parse_args()
     methods = args.methods.split(",")
     if any(m not in ("init", "icp", "zoomout") for m in methods):
@@ -180,11 +188,22 @@ def main():
     if not os.path.exists(TOFU):
         print(f"missing {TOFU}; run `cargo build --release` first")
         return 1
-    pairs = read_pairs(args.pairs, args.limit)
+    pairs = read_pairs(args.pairs, 0)[args.offset:]
+    pairs = pairs[:args.limit] if args.limit > 0 else pairs
     extra = args.bench_args.split()
     if "--descriptor-k" not in extra:  # the same descriptor eigenpairs as pyFM's k_descr
         extra += ["--descriptor-k", str(args.k_descr)]
-    if args.skip_tofu:
+    if args.ours:
+        ours, summary = {}, {}
+        with open(args.ours) as f:
+            for row in csv.DictReader(f):
+                ours[(row["source"], row["target"], row["method"])] = (
+                    float(row["mean_error"]), float(row["seconds"]))
+        summary_path = os.path.join(os.path.dirname(args.ours), "summary.json")
+        if os.path.exists(summary_path):
+            with open(summary_path) as f:
+                summary = json.load(f)
+    elif args.skip_tofu:
         ours, summary = {}, {}
     else:
         ours, summary = tofu_bench(faust, pairs, methods, extra)
@@ -192,10 +211,24 @@ def main():
     times = []
     for i, (s, t, c) in enumerate(pairs):
         sp, tp = mesh_path(faust, s), mesh_path(faust, t)
-        maps, secs = pyfm_maps(sp, tp, args.k_descr, methods, dump=args.dump if i == 0 else None)
-        times.append(secs)
+        cached = os.path.join(args.cache, f"{s}_{t}.json") if args.cache else None
+        if cached and os.path.exists(cached):
+            with open(cached) as f:
+                record = json.load(f)
+        else:
+            maps, secs = pyfm_maps(sp, tp, args.k_descr, methods,
+                                   dump=args.dump if i == 0 else None)
+            record = {"errors": {m: tofu_eval(sp, tp, maps[m]) for m in methods}, "times": secs}
+            if cached:
+                os.makedirs(args.cache, exist_ok=True)
+                with open(cached + ".tmp", "w") as f:
+                    json.dump(record, f)
+                os.replace(cached + ".tmp", cached)
+        secs = record["times"]
+        if secs:
+            times.append(secs)
         for m in methods:
-            e_py = tofu_eval(sp, tp, maps[m])
+            e_py = record["errors"][m]
             e_us = ours.get((s, t, m), (float("nan"), 0.0))[0]
             rows.append((s, t, c, m, e_py, e_us))
         print(f"  {i + 1}/{len(pairs)} {s} -> {t}: pyFM "
@@ -218,7 +251,7 @@ def main():
         flips_us = sum(r[5] > 0.15 for r in sel)
         print(f"{m}: maps with mean error > 0.15 (left-right swaps): pyFM {flips_py}, tofu {flips_us}")
     print("\nmedian seconds per pair (pyFM; run one pair at a time)")
-    for stage in times[0]:
+    for stage in (times[0] if times else []):
         print(f"  pyFM {stage:<11}{np.median([t[stage] for t in times]):>8.3f}")
     if summary:
         print(f"  tofu bench total {summary['seconds']:.1f} s for {summary['pairs']} pairs "
