@@ -58,7 +58,7 @@
 //! # Timing
 //! Every [`RoundLog`] splits its wall time into the region sampling (distance fields, cells,
 //! coefficients), the energy (every evaluation: L-BFGS's and the logged values) and the conversion
-//! (`C -> p2p_21 -> C`).
+//! (`C -> p2p_21 -> C`, twice per round with a [`Guard`]).
 
 use crate::continuity::{ContinuityEnergy, Direction, MapEnergy, SpectralShape};
 use crate::regions::{geodesic_regions, Sampling};
@@ -387,7 +387,8 @@ pub struct RoundLog {
     pub seeds1: Vec<usize>,
     /// Seed vertices on shape 2 (empty unless the target carries regions).
     pub seeds2: Vec<usize>,
-    /// Energy (continuity + data) of the round's regions at the round's starting map.
+    /// The round's objective (weighted continuity energy of the round's regions plus the enabled
+    /// data, proximity and Laplacian terms) at the round's starting map.
     pub energy_before: f64,
     /// Energy after L-BFGS (equal to `energy_before` when `iterations = 0`).
     pub energy_after: f64,
@@ -418,7 +419,7 @@ pub struct RoundLog {
     pub seconds_energy: f64,
     /// Seconds spent in L-BFGS outside the evaluations (two-loop recursion, line search).
     pub seconds_optimizer: f64,
-    /// Seconds spent in the projection `C -> p2p_21 -> C`.
+    /// Seconds spent in the projection `C -> p2p_21 -> C` (two of them with a [`Guard`]).
     pub seconds_conversion: f64,
 }
 
