@@ -7,8 +7,7 @@
 //! destination and renames it into place, so an error never leaves a half-written file.
 
 use crate::error::CliError;
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use tofu_persistence::Diagram;
 
 /// A dense row-major matrix read from or written to a file.
@@ -183,37 +182,10 @@ pub fn read_vector(path: &Path, expected: Option<usize>) -> Result<Vec<f64>, Cli
     Ok(m.data)
 }
 
-/// Write `bytes` to `path` atomically: a temporary file in the same directory, then a rename.
+/// Write `bytes` to `path` atomically: a temporary file in the same directory, then a rename
+/// ([`tofu_render::io::write_atomic`], one implementation for the pictures and every other output).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    if !dir.is_dir() {
-        return Err(CliError::new(format!(
-            "{}: the directory {} does not exist",
-            path.display(),
-            dir.display()
-        )));
-    }
-    let name = path
-        .file_name()
-        .ok_or_else(|| CliError::new(format!("{}: not a file name", path.display())))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        CliError::new(format!("{}: cannot write ({e})", path.display()))
-    })
+    tofu_render::io::write_atomic(path, bytes).map_err(|e| CliError::new(e.to_string()))
 }
 
 /// Encode a row-major `rows x cols` f64 matrix (a vector if `cols` is `None`) as `.npy` bytes.

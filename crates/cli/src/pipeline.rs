@@ -261,12 +261,18 @@ impl Topo {
                 "rounds" => t.rounds = int()?,
                 "regions" => t.regions = int()?,
                 "iters" => t.options.iterations = int()?,
-                "data" => {
-                    t.data_weight = value
+                "data" | "lap" | "prox" | "cw" => {
+                    let w = value
                         .parse::<f64>()
                         .ok()
                         .filter(|w| *w >= 0.0 && w.is_finite())
-                        .ok_or_else(|| bad("not a finite weight >= 0"))?
+                        .ok_or_else(|| bad("not a finite weight >= 0"))?;
+                    match key {
+                        "data" => t.data_weight = w,
+                        "lap" => t.options.laplacian = w,
+                        "prox" => t.options.proximity = w,
+                        _ => t.options.continuity_weight = w,
+                    }
                 }
                 "energy" => {
                     t.options.energy = match value {
@@ -301,7 +307,7 @@ impl Topo {
                 _ => {
                     return Err(CliError::new(format!(
                         "method '{spec}': unknown setting '{key}' (known: seed, rounds, regions, \
-                         iters, data, energy, carrier, sampling, conversion)"
+                         iters, data, lap, prox, cw, energy, carrier, sampling, conversion)"
                     )))
                 }
             }
@@ -381,7 +387,10 @@ impl Method for Topo {
 /// `init`, `icp`, `zoomout`; `topo` (the paper's 7.4: 5 rounds of 5 random regions on the TARGET, 12
 /// L-BFGS iterations on E_persist, projection), `proj` (the same rounds with the energy off), and
 /// `topo+zoomout` / `proj+zoomout`. The last four take settings after colons, e.g.
-/// `topo:seed=2:rounds=10:regions=5:iters=12:data=0.1:energy=cont:carrier=both:sampling=fps:conversion=adjoint`.
+/// `topo:seed=2:rounds=10:regions=5:iters=12:energy=cont:carrier=both:sampling=fps:conversion=adjoint`,
+/// and the weights of extra terms of the round's energy ([`RefineOptions`]): `data=W` (descriptor
+/// preservation), `lap=W` (Laplacian commutativity), `prox=W` (proximity to the round's start),
+/// `cw=W` (the continuity energy itself, default 1).
 pub fn method_by_name(name: &str) -> Result<Box<dyn Method>, CliError> {
     match name {
         "init" => Ok(Box::new(Init)),
