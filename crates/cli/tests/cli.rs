@@ -443,6 +443,18 @@ fn match_eval_and_bench_on_procedural_shapes() {
     }
     let curves = std::fs::read_to_string(bench_out.join("curves.csv")).unwrap();
     assert!(curves.starts_with("threshold,init,icp,zoomout"));
+    let plot = tofu_render::Image::from_png(&std::fs::read(bench_out.join("curves.png")).unwrap())
+        .unwrap();
+    assert!(plot.distinct_colors() > 20);
+    let html = std::fs::read_to_string(bench_out.join("report.html")).unwrap();
+    for text in [
+        "Mean geodesic error",
+        "near",
+        "zoomout",
+        "data:image/png;base64,",
+    ] {
+        assert!(html.contains(text), "{text}");
+    }
     assert_eq!(
         std::fs::read_to_string(bench_out.join("pairs.csv"))
             .unwrap()

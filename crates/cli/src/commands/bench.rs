@@ -464,6 +464,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     )?;
     write_atomic(&args.output.join("curves.csv"), curves_csv.as_bytes())?;
     write_atomic(&args.output.join("pairs.csv"), pairs_csv.as_bytes())?;
+    write_pictures(&args, &pairs, &names_m, &thresholds, &curves, &summary)?;
     println!(
         "{} pairs, {} shapes, {:.1} s",
         pairs.len(),
@@ -481,8 +482,87 @@ pub fn run(args: Args) -> Result<(), CliError> {
         );
     }
     println!(
-        "wrote {}/{{summary.json,curves.csv,pairs.csv}}",
+        "wrote {}/{{summary.json,curves.csv,pairs.csv,curves.png,report.html}}",
         args.output.display()
     );
+    Ok(())
+}
+
+/// `OUT/curves.png` (the mean cumulative error curve of every method) and `OUT/report.html` (the
+/// summary table by category, the curves, the command line), self-contained.
+fn write_pictures(
+    args: &Args,
+    pairs: &[PairSpec],
+    methods: &[&str],
+    thresholds: &[f64],
+    curves: &[Vec<f64>],
+    summary: &serde_json::Value,
+) -> Result<(), CliError> {
+    use tofu_render::plot::{CurveSeries, ErrorCurvePlot};
+    use tofu_render::{Report, Section};
+    let plot = ErrorCurvePlot::new(
+        methods
+            .iter()
+            .zip(curves)
+            .map(|(m, c)| CurveSeries::new(*m, thresholds.to_vec(), c.clone()))
+            .collect(),
+    )
+    .with_title(format!("cumulative geodesic error, {} pairs", pairs.len()));
+    let image = plot.to_image()?;
+    image.write_png(&args.output.join("curves.png"))?;
+    let mut categories: Vec<&str> = pairs.iter().map(|p| p.category.as_str()).collect();
+    categories.sort();
+    categories.dedup();
+    let mut header = vec!["method".to_string(), "mean error".to_string()];
+    header.extend(categories.iter().map(|c| c.replace('_', " ")));
+    header.push("s / pair".into());
+    let rows = methods
+        .iter()
+        .map(|m| {
+            let v = &summary["methods"][m];
+            let num = |x: &serde_json::Value| x.as_f64().map_or("-".into(), |e| format!("{e:.4}"));
+            let mut row = vec![m.to_string(), num(&v["mean_error"])];
+            row.extend(categories.iter().map(|c| num(&v["by_category"][c])));
+            row.push(
+                v["seconds_per_pair"]
+                    .as_f64()
+                    .map_or("-".into(), |s| format!("{s:.2}")),
+            );
+            row
+        })
+        .collect();
+    let command: Vec<String> = std::env::args().collect();
+    Report::new(format!("tofu bench: {}", args.pairs.display()))
+        .intro(format!(
+            "{} pairs of {}, every method from the same initial map; error at a vertex = geodesic \
+             distance to the ground truth / sqrt(area) on the target, averaged over the \
+             ground-truth points of a pair, then over pairs.",
+            pairs.len(),
+            args.data.display()
+        ))
+        .section(
+            Section::new(
+                "Mean geodesic error",
+                "By method and category of pair (seconds per pair include the initial map).",
+            )
+            .table(header, rows),
+        )
+        .section(
+            Section::new(
+                "Cumulative error curves",
+                "Fraction of points whose error is below each threshold, mean over pairs.",
+            )
+            .image("cumulative error curves", &image)?,
+        )
+        .section(
+            Section::new("Run", "How this report was made.").key_values([
+                ("command", command.join(" ")),
+                (
+                    "seconds",
+                    format!("{:.1}", summary["seconds"].as_f64().unwrap_or(f64::NAN)),
+                ),
+            ]),
+        )
+        .write(&args.output.join("report.html"))?;
     Ok(())
 }
