@@ -43,6 +43,7 @@ use tofu_render::{
 };
 use tofu_topo::align::{align, target_diagram, AlignOptions};
 use tofu_topo::simplify::{simplify, SimplifyOptions};
+use tofu_topo::spectral::SpectralFunction;
 
 /// Arguments of `tofu demo`.
 #[derive(ClapArgs)]
@@ -307,7 +308,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         .collect();
     let al = align(&s2.graph, &s2.basis, &g2, &target_xy, &aopts, |_| true)?;
     let smooth1 = {
-        let sf = tofu_topo::spectral::SpectralFunction::new(&s1.graph, &s1.basis, aopts.k, popts)?;
+        let sf = SpectralFunction::new(&s1.graph, &s1.basis, aopts.k, popts)?;
         sf.reconstruct(&sf.project(&g1)?)?
     };
     let img = function_row(
@@ -509,11 +510,13 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let geo1 = s1.geodesics()?;
     let seeds = farthest_point_sampling(geo1, 10, l1)?;
     let labels = voronoi_regions(geo1, &seeds)?;
-    let image_through = |c: &Mat<f64>, coeff: &[f64]| -> Vec<f64> {
+    let sf1 = SpectralFunction::new(&s1.graph, &s1.basis, k, popts)?;
+    let sf2 = SpectralFunction::new(&s2.graph, &s2.basis, k, popts)?;
+    let image_through = |c: &Mat<f64>, coeff: &[f64]| -> Result<Vec<f64>, CliError> {
         let b: Vec<f64> = (0..k)
             .map(|i| (0..k).map(|j| c[(i, j)] * coeff[j]).sum())
             .collect();
-        reconstruct(&s2.basis.vectors, &b)
+        Ok(sf2.reconstruct(&b)?)
     };
     let pers1 = |d: &Diagram| {
         tofu_persistence::energy::pers::pers_k(d, 1)
@@ -526,10 +529,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
             .iter()
             .map(|&l| f64::from(u8::from(l == r)))
             .collect();
-        let coeff = project(&s1.basis.vectors, &s1.basis.mass, &ind, k);
+        let coeff = sf1.project(&ind)?;
         let e = pers1(&persistence(
             &s2.graph,
-            &image_through(&maps[0].fmap_12, &coeff),
+            &image_through(&maps[0].fmap_12, &coeff)?,
             popts,
         )?);
         if e > worst.0 {
@@ -540,10 +543,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
         .iter()
         .map(|&l| f64::from(u8::from(l == worst.1)))
         .collect();
-    let coeff = project(&s1.basis.vectors, &s1.basis.mass, &region, k);
-    let smooth_region = reconstruct(&s1.basis.vectors, &coeff);
-    let g_init = image_through(&maps[0].fmap_12, &coeff);
-    let g_topo = image_through(&maps[2].fmap_12, &coeff);
+    let coeff = sf1.project(&region)?;
+    let smooth_region = sf1.reconstruct(&coeff)?;
+    let g_init = image_through(&maps[0].fmap_12, &coeff)?;
+    let g_topo = image_through(&maps[2].fmap_12, &coeff)?;
     let diag = |g: &Graph, f: &[f64]| persistence(g, f, popts);
     let d_region = diag(&s1.graph, &smooth_region)?;
     let d_init = diag(&s2.graph, &g_init)?;
@@ -631,18 +634,4 @@ pub fn run(a: Args) -> Result<(), CliError> {
         start.elapsed().as_secs_f64()
     );
     Ok(())
-}
-
-/// `Phi[:, :k]^T A f`.
-fn project(phi: &Mat<f64>, mass: &[f64], f: &[f64], k: usize) -> Vec<f64> {
-    (0..k)
-        .map(|j| (0..f.len()).map(|x| phi[(x, j)] * mass[x] * f[x]).sum())
-        .collect()
-}
-
-/// `Phi[:, :k] a` with `k = a.len()`.
-fn reconstruct(phi: &Mat<f64>, a: &[f64]) -> Vec<f64> {
-    (0..phi.nrows())
-        .map(|x| a.iter().enumerate().map(|(j, c)| phi[(x, j)] * c).sum())
-        .collect()
 }
