@@ -13,10 +13,13 @@
 //! [`p2p_21_from_fmap_12_adjoint`] compares `Phi1[x, :]` with `(Phi2 C)[y, :]` instead (exact when
 //! `C` is orthonormal, and the better-posed one when `k2 > k1`).
 
-use crate::nearest::{nearest_rows, nearest_rows_clustered, nearest_rows_pruned, PointClusters};
+use crate::nearest::{
+    nearest_rows, nearest_rows_clustered_rows, nearest_rows_pruned, row_major, PointClusters, Rows,
+    QUERY_GROUP,
+};
 use crate::FmapError;
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatRef, Par};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 use tofu_geometry::eigen::Eigenbasis;
 
 fn check_k(name: &str, k: usize, basis: &Eigenbasis) -> Result<(), FmapError> {
@@ -65,14 +68,7 @@ pub(crate) fn fmap_from_p2p_into(
         }
     }
     out.resize_with(k2, k1, |_, _| 0.0);
-    matmul(
-        out.as_mut(),
-        Accum::Replace,
-        phi2.transpose(),
-        gather.as_ref(),
-        1.0,
-        Par::Seq,
-    );
+    product_in_blocks(out.as_mut(), phi2.transpose(), gather.as_ref(), false);
 }
 
 /// The functional map `fmap_12 = Phi2[:, :k2]^T A2 Phi1[p2p_21, :k1]` (`k2 x k1`) of a point map
@@ -128,39 +124,152 @@ fn check_fmap(
     Ok((k1, k2))
 }
 
+/// Scratch buffers of [`p2p_from_fmap_into`], reused across the iterations of a refinement.
+pub(crate) struct Embedding {
+    /// `Phi1 C^T`, `n1 x k2`.
+    columns: Mat<f64>,
+    /// The same, row-major.
+    rows: Vec<f64>,
+}
+
+impl Default for Embedding {
+    fn default() -> Self {
+        Embedding {
+            columns: Mat::zeros(0, 0),
+            rows: Vec::new(),
+        }
+    }
+}
+
+/// The search plan of an iterative refinement (ZoomOut, ICP): groupings of both shapes' vertices
+/// by their final-size spectral embeddings, made once and reused by every conversion (the
+/// embeddings `Phi1 C^T` are near-isometric images of `Phi1`, and the queries `Phi2` only grow),
+/// and `Phi2` stored row by row. `None` inside below [`PRUNE_MIN_POINTS`] vertices (dense search).
+pub(crate) struct SearchPlan {
+    groups: Option<(PointClusters, PointClusters)>,
+    /// `Phi2` (all `stride` columns given), row-major.
+    phi2_rows: Vec<f64>,
+    stride: usize,
+}
+
+impl SearchPlan {
+    /// The plan for searches between `phi1` (`n1 x K1`) and `phi2` (`n2 x K2`) at any sizes up to
+    /// these.
+    pub(crate) fn new(
+        phi1: MatRef<'_, f64>,
+        phi2: MatRef<'_, f64>,
+    ) -> Result<SearchPlan, FmapError> {
+        let groups = if phi1.nrows() >= PRUNE_MIN_POINTS {
+            let points = PointClusters::from_points(phi1)?;
+            let queries = PointClusters::from_points(phi2)?.split(phi2, QUERY_GROUP)?;
+            Some((points, queries))
+        } else {
+            None
+        };
+        Ok(SearchPlan {
+            groups,
+            phi2_rows: row_major(phi2),
+            stride: phi2.ncols(),
+        })
+    }
+}
+
 /// Low-level [`p2p_21_from_fmap_12`] on raw truncated matrices `phi1` (`n1 x k1`), `phi2`
-/// (`n2 x k2`), with `emb` (`n1 x k2`) as scratch; `clusters` (a grouping of the vertices of shape
-/// 1, see [`spectral_clusters`]) is reused for the pruned search when given.
+/// (`n2 x k2`, the first `k2` columns of the plan's `Phi2` when a `plan` is given), with `scratch`
+/// for the embedding. With a plan the embedding is searched row by row with
+/// [`crate::nearest::nearest_rows_dual`]'s method; without, as [`p2p_21_from_fmap_12`].
 pub(crate) fn p2p_from_fmap_into(
     fmap_12: MatRef<'_, f64>,
     phi1: MatRef<'_, f64>,
     phi2: MatRef<'_, f64>,
-    emb: &mut Mat<f64>,
-    clusters: Option<&PointClusters>,
+    scratch: &mut Embedding,
+    plan: Option<&SearchPlan>,
 ) -> Result<Vec<usize>, FmapError> {
-    emb.resize_with(phi1.nrows(), fmap_12.nrows(), |_, _| 0.0);
-    matmul(
-        emb.as_mut(),
-        Accum::Replace,
-        phi1,
-        fmap_12.transpose(),
-        1.0,
-        Par::Seq,
-    );
-    match clusters {
-        Some(c) => nearest_rows_clustered(emb.as_ref(), phi2, c),
-        None => nearest_spectral(emb.as_ref(), phi2),
+    let (n1, k2) = (phi1.nrows(), fmap_12.nrows());
+    // Phi1 C^T (n1 x k2) by one product in its natural (column-major) layout.
+    let emb = &mut scratch.columns;
+    emb.resize_with(n1, k2, |_, _| 0.0);
+    product_in_blocks(emb.as_mut(), phi1, fmap_12.transpose(), true);
+    match plan {
+        Some(SearchPlan {
+            groups: Some((points, queries)),
+            phi2_rows,
+            stride,
+        }) => {
+            // The search reads the embedding row by row.
+            let rows = &mut scratch.rows;
+            rows.resize(n1 * k2, 0.0);
+            transpose_into(emb.as_ref(), rows);
+            nearest_rows_clustered_rows(
+                Rows::new(rows, n1, k2, k2)?,
+                Rows::new(phi2_rows, phi2.nrows(), k2, *stride)?,
+                points,
+                Some(queries),
+            )
+        }
+        _ => nearest_spectral(emb.as_ref(), phi2),
     }
 }
 
-/// A grouping of the vertices of a shape by their spectral embedding `phi` (`n x k`), to reuse
-/// across the conversions of an iterative refinement; `None` below [`PRUNE_MIN_POINTS`] vertices
-/// (the dense search is used there).
-pub(crate) fn spectral_clusters(phi: MatRef<'_, f64>) -> Result<Option<PointClusters>, FmapError> {
-    if phi.nrows() >= PRUNE_MIN_POINTS {
-        Ok(Some(PointClusters::from_points(phi)?))
-    } else {
-        Ok(None)
+/// `dst = lhs rhs`, split into 4 fixed blocks of rows (`by_rows`) or columns computed in parallel
+/// (sequential products inside a block): the split depends only on the sizes, so the result does
+/// not depend on the thread count.
+fn product_in_blocks(
+    dst: MatMut<'_, f64>,
+    lhs: MatRef<'_, f64>,
+    rhs: MatRef<'_, f64>,
+    by_rows: bool,
+) {
+    fn go(
+        dst: MatMut<'_, f64>,
+        lhs: MatRef<'_, f64>,
+        rhs: MatRef<'_, f64>,
+        by_rows: bool,
+        depth: u32,
+    ) {
+        let len = if by_rows { dst.nrows() } else { dst.ncols() };
+        if depth == 0 || len < 64 {
+            matmul(dst, Accum::Replace, lhs, rhs, 1.0, Par::Seq);
+            return;
+        }
+        let h = len / 2;
+        if by_rows {
+            let (top, bottom) = dst.split_at_row_mut(h);
+            let (l0, l1) = lhs.split_at_row(h);
+            rayon::join(
+                || go(top, l0, rhs, by_rows, depth - 1),
+                || go(bottom, l1, rhs, by_rows, depth - 1),
+            );
+        } else {
+            let (left, right) = dst.split_at_col_mut(h);
+            let (r0, r1) = rhs.split_at_col(h);
+            rayon::join(
+                || go(left, lhs, r0, by_rows, depth - 1),
+                || go(right, lhs, r1, by_rows, depth - 1),
+            );
+        }
+    }
+    go(dst, lhs, rhs, by_rows, 2)
+}
+
+/// `m` (`n x k`) stored row by row into `out` (`n k` values), by blocks of rows that stay in cache.
+fn transpose_into(m: MatRef<'_, f64>, out: &mut [f64]) {
+    const BLOCK: usize = 64;
+    let (n, k) = (m.nrows(), m.ncols());
+    let mut i0 = 0;
+    while i0 < n {
+        let i1 = (i0 + BLOCK).min(n);
+        for j in 0..k {
+            let col = &m
+                .col(j)
+                .try_as_col_major()
+                .expect("a Mat column is contiguous")
+                .as_slice()[i0..i1];
+            for (t, &v) in col.iter().enumerate() {
+                out[(i0 + t) * k + j] = v;
+            }
+        }
+        i0 = i1;
     }
 }
 
@@ -195,12 +304,11 @@ pub fn p2p_21_from_fmap_12(
     basis2: &Eigenbasis,
 ) -> Result<Vec<usize>, FmapError> {
     let (k1, k2) = check_fmap(fmap_12, basis1, basis2)?;
-    let mut emb = Mat::zeros(0, 0);
     p2p_from_fmap_into(
         fmap_12,
         basis1.vectors.as_ref().subcols(0, k1),
         basis2.vectors.as_ref().subcols(0, k2),
-        &mut emb,
+        &mut Embedding::default(),
         None,
     )
 }

@@ -11,7 +11,7 @@
 //! Cost per iteration: one conversion (`2 n1 n2 k2` flops of nearest-neighbour search dominate)
 //! plus `2 n2 k1 k2` and an SVD of `k2 x k1`.
 
-use crate::convert::{fmap_from_p2p_into, p2p_from_fmap_into, spectral_clusters};
+use crate::convert::{fmap_from_p2p_into, p2p_from_fmap_into, Embedding, SearchPlan};
 use crate::FmapError;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
@@ -85,17 +85,18 @@ pub fn icp_refine(
     }
     let phi1 = basis1.vectors.as_ref().subcols(0, k1);
     let phi2 = basis2.vectors.as_ref().subcols(0, k2);
-    let (mut emb, mut gather, mut c_new) = (Mat::zeros(0, 0), Mat::zeros(0, 0), Mat::zeros(0, 0));
+    let (mut emb, mut gather, mut c_new) =
+        (Embedding::default(), Mat::zeros(0, 0), Mat::zeros(0, 0));
     let mut c = fmap_12.to_owned();
-    let clusters = spectral_clusters(phi1)?;
-    let mut p2p = p2p_from_fmap_into(c.as_ref(), phi1, phi2, &mut emb, clusters.as_ref())?;
+    let plan = SearchPlan::new(phi1, phi2)?;
+    let mut p2p = p2p_from_fmap_into(c.as_ref(), phi1, phi2, &mut emb, Some(&plan))?;
     let mut iterations = 0;
     let mut converged = false;
     while iterations < options.max_iter {
         fmap_from_p2p_into(&p2p, phi1, phi2, &basis2.mass, &mut gather, &mut c_new);
         c = nearest_orthonormal(c_new.as_ref())?;
         iterations += 1;
-        let next = p2p_from_fmap_into(c.as_ref(), phi1, phi2, &mut emb, clusters.as_ref())?;
+        let next = p2p_from_fmap_into(c.as_ref(), phi1, phi2, &mut emb, Some(&plan))?;
         let same = next == p2p;
         p2p = next;
         if same {

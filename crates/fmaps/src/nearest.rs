@@ -37,8 +37,17 @@
 //! # Why hand-written
 //! kd-trees (kiddo, sklearn's, scipy's cKDTree) degrade to near brute force for `k >= 30` and are
 //! single-query loops; blocked products run at the matrix-product speed of the machine, and no crate
-//! offers an exact product-based search with a rounding guard. The one `unsafe` block calls the
-//! AVX2 build of the scan loop after checking the CPU supports it.
+//! offers an exact product-based search with a rounding guard. The only `unsafe` calls the
+//! AVX-512F / AVX2 builds of the pruned searches' inner loops after checking the CPU supports them.
+//!
+//! # Pruned methods
+//! [`nearest_rows_pruned`] / [`nearest_rows_clustered`] group the points into clusters and skip
+//! clusters and members by the triangle inequality; [`nearest_rows_dual`] groups the queries too, so
+//! the distances of queries to all centres are replaced by those of query groups (ZoomOut and ICP
+//! use it, with both groupings made once per refinement); [`nearest_rows_clustered_rows`] is the
+//! same on row-major inputs without copies. All return exactly [`nearest_rows_brute`]'s indices.
+//! Measured (`bench/fmaps.py`, FAUST pair, 6890 x 6890, `k` = 50..100): ZoomOut 50 -> 100, i.e.
+//! 51 searches, in about 0.9-1.0 s on 2 cores, about 70% of it in the searches.
 
 use crate::FmapError;
 use faer::linalg::matmul::matmul;
@@ -80,7 +89,7 @@ fn check_inputs(points: MatRef<'_, f64>, queries: MatRef<'_, f64>) -> Result<(),
 }
 
 /// Rows of `m` as a contiguous row-major array (`nrows * ncols`).
-fn row_major(m: MatRef<'_, f64>) -> Vec<f64> {
+pub(crate) fn row_major(m: MatRef<'_, f64>) -> Vec<f64> {
     let (r, c) = (m.nrows(), m.ncols());
     let mut out = vec![0.0; r * c];
     for j in 0..c {
@@ -139,44 +148,129 @@ fn squared_distance_bounded(a: &[f64], b: &[f64], limit: f64) -> f64 {
     s
 }
 
-/// Scans the rows of `members` (`k` columns) against `q`, updating `(best, arg)` with the smallest
-/// [`squared_distance`] (ties to the smallest index of `ids`).
+/// The rounding safety factor `4 gamma` of the bounds of [`nearest_rows_clustered`].
 #[inline(always)]
-fn scan_rows_impl(q: &[f64], members: &[f64], ids: &[usize], best: &mut f64, arg: &mut usize) {
+fn safety(gamma: f64) -> (f64, f64) {
+    (1.0 - 4.0 * gamma, 1.0 + 4.0 * gamma)
+}
+
+/// One cluster for [`scan_cluster`]: its members (row-major, `k` columns, by decreasing distance
+/// to the centre), their indices, their computed distances `rho` to the centre, and the computed
+/// distance `dq` of the query to the centre.
+struct ClusterScan<'a> {
+    members: &'a [f64],
+    ids: &'a [usize],
+    rho: &'a [f64],
+    dq: f64,
+}
+
+/// Scans the members of a cluster against `q`, updating `(best, arg)` with the smallest
+/// [`squared_distance`] (ties to the smallest index). A member is skipped without evaluating its
+/// distance when the triangle inequality `||q - x|| >= | ||q - c|| - ||x - c|| |` proves that its
+/// distance exceeds `best` (the annulus test, all roundings covered by the factors `1 +- 4 gamma`,
+/// see [`nearest_rows_clustered`]); members come by decreasing `rho`, so once `rho` is too small
+/// for every later member the scan stops.
+#[inline(always)]
+fn scan_cluster_impl(q: &[f64], c: &ClusterScan<'_>, gamma: f64, best: &mut f64, arg: &mut usize) {
     let k = q.len();
-    for (row, &x) in members.chunks_exact(k).zip(ids) {
-        let d = squared_distance_bounded(q, row, *best);
+    let (lo, hi) = safety(gamma);
+    let (d_lo, d_hi) = (c.dq * lo, c.dq * hi);
+    // s_hi >= sqrt(best / (1 - gamma)): a member at true distance above it has a computed
+    // distance above `best`. The tests use the `best` of the start of the cluster (a larger one
+    // only keeps more members), the evaluations the current one.
+    let s_hi = (*best / (1.0 - gamma)).sqrt() * hi;
+    let mut kept = [0usize; 2];
+    let mut n_kept = 0;
+    let update = |d: f64, x: usize, best: &mut f64, arg: &mut usize| {
         if d < *best || (d == *best && x < *arg) {
             *best = d;
             *arg = x;
         }
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-unsafe fn scan_rows_avx2(
-    q: &[f64],
-    members: &[f64],
-    ids: &[usize],
-    best: &mut f64,
-    arg: &mut usize,
-) {
-    scan_rows_impl(q, members, ids, best, arg)
-}
-
-/// [`scan_rows_impl`] compiled for AVX2 when the CPU has it (the same operations in the same
-/// order, no FMA contraction: identical results on every path).
-fn scan_rows(q: &[f64], members: &[f64], ids: &[usize], best: &mut f64, arg: &mut usize) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2 (checked just above).
-            unsafe { scan_rows_avx2(q, members, ids, best, arg) };
-            return;
+    };
+    for (t, &r) in c.rho.iter().enumerate() {
+        if d_lo * lo > (r * hi + s_hi) * hi {
+            // ||q - c|| - ||x - c|| > s for this member and every later (closer to the centre) one.
+            break;
+        }
+        if r * lo * lo > (d_hi + s_hi) * hi {
+            // ||x - c|| - ||q - c|| > s.
+            continue;
+        }
+        kept[n_kept] = t;
+        n_kept += 1;
+        if n_kept == 2 {
+            // Two members at once (independent chains hide the latency of the additions).
+            let (t0, t1) = (kept[0], kept[1]);
+            let (d0, d1) = squared_distance_bounded_pair(
+                q,
+                &c.members[t0 * k..(t0 + 1) * k],
+                &c.members[t1 * k..(t1 + 1) * k],
+                *best,
+            );
+            update(d0, c.ids[t0], best, arg);
+            update(d1, c.ids[t1], best, arg);
+            n_kept = 0;
         }
     }
-    scan_rows_impl(q, members, ids, best, arg)
+    if n_kept == 1 {
+        let t0 = kept[0];
+        let d = squared_distance_bounded(q, &c.members[t0 * k..(t0 + 1) * k], *best);
+        update(d, c.ids[t0], best, arg);
+    }
+}
+
+/// [`squared_distance_bounded`] of `q` to two rows at once: each result is the exact
+/// [`squared_distance`] or a partial value above `limit` (the evaluation stops once both are).
+#[inline(always)]
+fn squared_distance_bounded_pair(q: &[f64], a: &[f64], b: &[f64], limit: f64) -> (f64, f64) {
+    let n = q.len().min(a.len()).min(b.len());
+    let (q, a, b) = (&q[..n], &a[..n], &b[..n]);
+    let (mut la, mut lb) = ([0.0f64; LANES], [0.0f64; LANES]);
+    let n_chunks = n / LANES;
+    let (cq, ca, cb) = (
+        q.chunks_exact(LANES),
+        a.chunks_exact(LANES),
+        b.chunks_exact(LANES),
+    );
+    let (rq, ra, rb) = (cq.remainder(), ca.remainder(), cb.remainder());
+    let mut count = 0usize;
+    for ((x, y), z) in cq.zip(ca).zip(cb) {
+        for t in 0..LANES {
+            let d = x[t] - y[t];
+            la[t] += d * d;
+            let e = x[t] - z[t];
+            lb[t] += e * e;
+        }
+        count += 1;
+        if count.is_multiple_of(4) && count < n_chunks {
+            let (pa, pb) = (combine(&la), combine(&lb));
+            if pa > limit && pb > limit {
+                return (pa, pb);
+            }
+        }
+    }
+    let (mut sa, mut sb) = (combine(&la), combine(&lb));
+    for ((x, y), z) in rq.iter().zip(ra).zip(rb) {
+        let d = x - y;
+        sa += d * d;
+        let e = x - z;
+        sb += e * e;
+    }
+    (sa, sb)
+}
+
+/// Lower bounds `lb[c]` of the true distance of a query (squared norm `qn2`) to each centre `c`:
+/// `lb_c = sqrt(max(d2 - e, 0)) (1 - 4 gamma)` with `d2 = qn2 + |c|^2 - 2 q.c` from the product
+/// `dot` and `e = 4 gamma (|q| + |c|)^2` the rounding bound of that product trick.
+#[inline(always)]
+fn centre_bounds_impl(dot: &[f64], c_norm: &[f64], qn2: f64, gamma: f64, lb: &mut [f64]) {
+    let qn = qn2.sqrt();
+    let lo = safety(gamma).0;
+    for ((l, &g), &cn) in lb.iter_mut().zip(dot).zip(c_norm) {
+        let d2 = qn2 + cn * cn - 2.0 * g;
+        let e = 4.0 * gamma * (qn + cn) * (qn + cn);
+        *l = (d2 - e).max(0.0).sqrt() * lo;
+    }
 }
 
 /// Reference brute force: for each row `y` of `queries` (`m x k`), the index of the row of
@@ -348,18 +442,31 @@ pub fn nearest_rows(
 /// Target number of points per cluster of [`nearest_rows_pruned`].
 pub const CLUSTER_SIZE: usize = 24;
 
+/// Rounds of Lloyd's algorithm in [`PointClusters::from_points`] (tighter clusters prune better:
+/// on FAUST two rounds halve the points a query visits).
+pub const LLOYD_ROUNDS: usize = 2;
+
+/// Largest query group of the groupings that ZoomOut and ICP pass to [`nearest_rows_dual`]
+/// ([`PointClusters::split`] of the target's clusters).
+pub const QUERY_GROUP: usize = 8;
+
 /// Exact nearest neighbours with cluster pruning, for point sets of low intrinsic dimension (the
 /// spectral embeddings of a surface): same output and guarantee as [`nearest_rows`].
 ///
-/// Method: `c = max(1, n / CLUSTER_SIZE)` centres (the points at evenly spaced indices); every
-/// point joins its nearest centre ([`nearest_rows`]); the radius `r_c` of a cluster is the largest
-/// [`squared_distance`] (square-rooted) of a member to its centre. For a query `q`, the distances to
-/// all centres come from one blocked product; by the triangle inequality no member of cluster `c`
-/// is closer than `lb_c = d(q, c) - r_c`, so clusters are visited by increasing `lb_c` and the visit
-/// stops once `lb_c^2 > best` (with safety factors `1 +- 4 gamma` covering every rounding error of
-/// the bound), where `best` is the smallest [`squared_distance`] seen so far (whose evaluation is
-/// cut short as soon as its partial sum exceeds `best`, which cannot change the answer). A point is
-/// skipped only if its distance provably exceeds `best`, so ties still go to the smallest index.
+/// Method: the points are grouped by [`PointClusters::from_points`] (`c = max(1, n /
+/// CLUSTER_SIZE)` clusters, Lloyd-refined); a cluster's centre is its members' mean and its radius
+/// `r_c` the largest distance `rho` of a member to it. For a query `q`, the distances to all
+/// centres come from one blocked product; by the triangle inequality no member of cluster `c` is
+/// closer than `d(q, c) - r_c`, so clusters are visited by increasing bound, skipping those whose
+/// bound exceeds `sqrt(best)`, where `best` is the smallest [`squared_distance`] seen so far (whose
+/// evaluation is cut short as soon as its partial sum exceeds `best`, which cannot change the
+/// answer). Inside a cluster, members come by decreasing `rho`, and a member is skipped without
+/// evaluating its distance when `|d(q, c) - rho| > sqrt(best)` (the annulus test; once `rho` is
+/// too small, the rest of the cluster is). Every test compares sums of non-negative terms with
+/// safety factors `1 +- 4 gamma`, which cover every rounding error: a point is skipped only if its
+/// computed distance provably exceeds `best`, so ties still go to the smallest index. The inner
+/// loops are compiled for AVX-512F or AVX2 when the CPU has them (the only `unsafe`: calling those
+/// builds after checking the CPU), with the same operations in the same order, so the same results.
 ///
 /// Cost: `2 n c k + 2 m c k` flops of products, plus `3 k` flops per visited point; when the
 /// queries lie near the point set (a decent map), a few percent of the points are visited, when
@@ -393,9 +500,11 @@ pub struct PointClusters {
 }
 
 impl PointClusters {
-    /// Groups the rows of `points` (`n x k`) around `max(1, n / CLUSTER_SIZE)` centres (the points
-    /// at evenly spaced indices), each point joining its nearest centre ([`nearest_rows`]). Cost
-    /// `2 n^2 k / CLUSTER_SIZE` flops.
+    /// Groups the rows of `points` (`n x k`) around `max(1, n / CLUSTER_SIZE)` centres: the points
+    /// at evenly spaced indices, then [`LLOYD_ROUNDS`] rounds of Lloyd's algorithm (each point
+    /// joins its nearest centre by [`nearest_rows`], each centre moves to its members' mean; a
+    /// centre left without members stays). Cost `2 (LLOYD_ROUNDS + 1) n^2 k / CLUSTER_SIZE` flops.
+    /// Deterministic.
     ///
     /// # Errors
     /// [`FmapError::InvalidArgument`] if `points` is empty or has a non-finite value.
@@ -407,10 +516,108 @@ impl PointClusters {
             ));
         }
         let n_c = (n / CLUSTER_SIZE).max(1);
-        let centre_idx: Vec<usize> = (0..n_c).map(|c| c * n / n_c).collect();
-        let centres = Mat::from_fn(n_c, k, |c, j| points[(centre_idx[c], j)]);
-        let assign = nearest_rows(centres.as_ref(), points)?;
+        let mut centres = Mat::from_fn(n_c, k, |c, j| points[(c * n / n_c, j)]);
+        let mut assign = nearest_rows(centres.as_ref(), points)?;
+        for _ in 0..LLOYD_ROUNDS {
+            let mut count = vec![0usize; n_c];
+            let mut sum = Mat::<f64>::zeros(n_c, k);
+            for (x, &a) in assign.iter().enumerate() {
+                count[a] += 1;
+                for j in 0..k {
+                    sum[(a, j)] += points[(x, j)];
+                }
+            }
+            for (c, &m) in count.iter().enumerate() {
+                if m > 0 {
+                    for j in 0..k {
+                        centres[(c, j)] = sum[(c, j)] / m as f64;
+                    }
+                }
+            }
+            assign = nearest_rows(centres.as_ref(), points)?;
+        }
         PointClusters::from_assignment(&assign, n_c)
+    }
+
+    /// Splits every cluster into groups of at most `max_size` points by recursive bisection in the
+    /// rows of `points` (`n x k`, the grouped points): a set larger than `max_size` is split
+    /// between its member `a` farthest from its mean and the member `b` farthest from `a`, each
+    /// point joining the closer of the two (ties to `a`; halves by index if all points
+    /// coincide). Cost `O(n k log(CLUSTER_SIZE))`. Deterministic.
+    ///
+    /// # Errors
+    /// [`FmapError::Dimension`] if `points` does not have one row per grouped point;
+    /// [`FmapError::InvalidArgument`] if `max_size` is 0.
+    pub fn split(
+        &self,
+        points: MatRef<'_, f64>,
+        max_size: usize,
+    ) -> Result<PointClusters, FmapError> {
+        if points.nrows() != self.n_points() {
+            return Err(FmapError::Dimension(format!(
+                "splitting a grouping of {} points with {} rows",
+                self.n_points(),
+                points.nrows()
+            )));
+        }
+        if max_size == 0 {
+            return Err(FmapError::InvalidArgument(
+                "groups of at most 0 points".into(),
+            ));
+        }
+        let rows = row_major(points);
+        let k = points.ncols();
+        let row = |x: usize| &rows[x * k..(x + 1) * k];
+        let mut assign = vec![0usize; self.n_points()];
+        let mut n_groups = 0;
+        let mut stack: Vec<Vec<usize>> = Vec::new();
+        for c in 0..self.start.len() - 1 {
+            stack.push(self.order[self.start[c]..self.start[c + 1]].to_vec());
+            while let Some(set) = stack.pop() {
+                if set.is_empty() {
+                    continue;
+                }
+                if set.len() <= max_size {
+                    for &x in &set {
+                        assign[x] = n_groups;
+                    }
+                    n_groups += 1;
+                    continue;
+                }
+                let mut mean = vec![0.0; k];
+                for &x in &set {
+                    for (m, &v) in mean.iter_mut().zip(row(x)) {
+                        *m += v;
+                    }
+                }
+                for m in &mut mean {
+                    *m /= set.len() as f64;
+                }
+                let farthest = |from: &[f64]| {
+                    let mut best = (f64::NEG_INFINITY, usize::MAX);
+                    for &x in &set {
+                        let d = squared_distance(row(x), from);
+                        if d > best.0 || (d == best.0 && x < best.1) {
+                            best = (d, x);
+                        }
+                    }
+                    best.1
+                };
+                let a = farthest(&mean);
+                let b = farthest(row(a));
+                let (mut near_a, mut near_b): (Vec<usize>, Vec<usize>) =
+                    set.iter().partition(|&&x| {
+                        squared_distance(row(x), row(a)) <= squared_distance(row(x), row(b))
+                    });
+                if near_a.is_empty() || near_b.is_empty() {
+                    near_a = set[..set.len() / 2].to_vec();
+                    near_b = set[set.len() / 2..].to_vec();
+                }
+                stack.push(near_b);
+                stack.push(near_a);
+            }
+        }
+        PointClusters::from_assignment(&assign, n_groups.max(1))
     }
 
     /// The grouping where point `x` belongs to cluster `assign[x]` (any grouping is valid). Cost
@@ -450,6 +657,14 @@ impl PointClusters {
     pub fn n_points(&self) -> usize {
         self.order.len()
     }
+
+    /// The members of each group (ascending indices inside a group, empty groups included).
+    pub fn groups(&self) -> Vec<Vec<usize>> {
+        self.start
+            .windows(2)
+            .map(|w| self.order[w[0]..w[1]].to_vec())
+            .collect()
+    }
 }
 
 /// [`nearest_rows_pruned`] with a given grouping of the points (e.g. computed once from one
@@ -463,7 +678,345 @@ pub fn nearest_rows_clustered(
     queries: MatRef<'_, f64>,
     clusters: &PointClusters,
 ) -> Result<Vec<usize>, FmapError> {
+    nearest_rows_clustered_impl(points, queries, clusters, None)
+}
+
+/// [`nearest_rows_clustered`] with the queries grouped too (`query_clusters`, e.g. computed once
+/// from the fixed embedding of the target shape in ZoomOut): same answer, and no product of every
+/// query with every centre.
+///
+/// Method: for a group `Q` of queries with centre `c_Q` (the mean of its queries), the distances
+/// of `c_Q` to every point centre come from one product per tile of groups. A query `q` of `Q`,
+/// at distance `delta = ||q - c_Q||` of it, has `||q - c|| >= D(c_Q, c) - delta` for every point
+/// cluster `c` (triangle inequality); so once `best` is known, no member of cluster `c` is
+/// closer if `D(c_Q, c) - r_c > s + delta` with `s = sqrt(best / (1 - gamma))`. The
+/// clusters are put in increasing order of `D(c_Q, c) - r_c` (lazily, [`LIST_CHUNK`] at a time), and
+/// every query of the group visits them in that order (each first tested with the exact distance
+/// to its centre) until the bound certifies the rest. Every rounding is covered as in
+/// [`nearest_rows_clustered`]. Deterministic for any thread count.
+///
+/// Cost: `2 g c k` flops of products (`g` groups, `c` point clusters) plus, per query, the
+/// distances to its group centre and to the few centres and members it visits.
+///
+/// # Errors
+/// As [`nearest_rows_clustered`]; [`FmapError::Dimension`] if `query_clusters` groups a different
+/// number of queries.
+pub fn nearest_rows_dual(
+    points: MatRef<'_, f64>,
+    queries: MatRef<'_, f64>,
+    point_clusters: &PointClusters,
+    query_clusters: &PointClusters,
+) -> Result<Vec<usize>, FmapError> {
+    if query_clusters.n_points() != queries.nrows() {
+        return Err(FmapError::Dimension(format!(
+            "query clusters group {} queries but there are {}",
+            query_clusters.n_points(),
+            queries.nrows()
+        )));
+    }
+    nearest_rows_clustered_impl(points, queries, point_clusters, Some(query_clusters))
+}
+
+/// Clusters put in order at a time in [`nearest_rows_dual`]'s lists.
+const LIST_CHUNK: usize = 32;
+
+/// Rows of a matrix stored row by row: row `i` is `data[i * stride..i * stride + k]` (the first `k`
+/// entries of a longer row when `stride > k`, e.g. a prefix of a basis).
+#[derive(Clone, Copy, Debug)]
+pub struct Rows<'a> {
+    data: &'a [f64],
+    stride: usize,
+    k: usize,
+    n: usize,
+}
+
+impl<'a> Rows<'a> {
+    /// The first `k` entries of each of the `n` rows of `data` (row-major, `stride` entries a row).
+    ///
+    /// # Errors
+    /// [`FmapError::Dimension`] if `k > stride` or `data` holds fewer than `n` rows.
+    pub fn new(data: &'a [f64], n: usize, k: usize, stride: usize) -> Result<Rows<'a>, FmapError> {
+        let needed = if n == 0 { 0 } else { (n - 1) * stride + k };
+        if k > stride || data.len() < needed {
+            return Err(FmapError::Dimension(format!(
+                "rows: {n} rows of {k} entries with stride {stride} need {needed} values (and k <= \
+                 stride), got {}",
+                data.len()
+            )));
+        }
+        Ok(Rows { data, stride, k, n })
+    }
+
+    /// Row `i`.
+    #[inline(always)]
+    pub fn row(&self, i: usize) -> &'a [f64] {
+        &self.data[i * self.stride..i * self.stride + self.k]
+    }
+
+    /// Number of rows.
+    pub fn nrows(&self) -> usize {
+        self.n
+    }
+
+    /// Entries per row.
+    pub fn ncols(&self) -> usize {
+        self.k
+    }
+
+    /// The same rows as a faer matrix view (`n x k`, row-major strides).
+    fn as_mat(&self) -> MatRef<'a, f64> {
+        MatRef::from_row_major_slice_with_stride(
+            &self.data
+                [..self.n.saturating_sub(1) * self.stride + if self.n == 0 { 0 } else { self.k }],
+            self.n,
+            self.k,
+            self.stride,
+        )
+    }
+
+    /// The first entry that is not finite, as `(row, column, value)`.
+    fn first_non_finite(&self) -> Option<(usize, usize, f64)> {
+        (0..self.n).find_map(|i| {
+            self.row(i)
+                .iter()
+                .position(|v| !v.is_finite())
+                .map(|j| (i, j, self.row(i)[j]))
+        })
+    }
+}
+
+/// The points of a grouping laid out for the search: member rows gathered cluster by cluster, each
+/// cluster's members by decreasing distance to its centre.
+struct Layout {
+    k: usize,
+    /// Cluster `c` holds layout slots `start[c]..start[c + 1]`.
+    start: Vec<usize>,
+    /// Centres (member means), row-major `n_c x k`.
+    centres: Vec<f64>,
+    /// Point index of each slot.
+    ids: Vec<usize>,
+    /// Computed distance of each slot's point to its centre (decreasing within a cluster).
+    rho: Vec<f64>,
+    /// Row of each slot, row-major `n x k`.
+    members: Vec<f64>,
+    /// Largest `rho` of each cluster (0 for an empty one).
+    radius: Vec<f64>,
+}
+
+impl Layout {
+    fn new(points: Rows<'_>, clusters: &PointClusters) -> Layout {
+        let (n, k) = (points.nrows(), points.ncols());
+        let (start, order) = (&clusters.start, &clusters.order);
+        let n_c = start.len() - 1;
+        let row = |x: usize| points.row(x);
+        // Centres: member means (empty clusters get the origin and radius 0, and are never
+        // visited for lack of members).
+        let mut centres = vec![0.0; n_c * k];
+        for c in 0..n_c {
+            let cnt = (start[c + 1] - start[c]).max(1) as f64;
+            let centre = &mut centres[c * k..(c + 1) * k];
+            for &x in &order[start[c]..start[c + 1]] {
+                for (v, &p) in centre.iter_mut().zip(row(x)) {
+                    *v += p;
+                }
+            }
+            for v in centre.iter_mut() {
+                *v /= cnt;
+            }
+        }
+        let mut ids = vec![0usize; n];
+        let mut rho = vec![0.0f64; n];
+        let mut members = vec![0.0; n * k];
+        let mut by_rho: Vec<(f64, usize)> = Vec::new();
+        for c in 0..n_c {
+            let centre = &centres[c * k..(c + 1) * k];
+            by_rho.clear();
+            by_rho.extend(
+                order[start[c]..start[c + 1]]
+                    .iter()
+                    .map(|&x| (squared_distance(row(x), centre).sqrt(), x)),
+            );
+            by_rho.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+            for (t, &(r, x)) in (start[c]..start[c + 1]).zip(&by_rho) {
+                ids[t] = x;
+                rho[t] = r;
+                members[t * k..(t + 1) * k].copy_from_slice(row(x));
+            }
+        }
+        let radius = (0..n_c)
+            .map(|c| {
+                if start[c] < start[c + 1] {
+                    rho[start[c]]
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        Layout {
+            k,
+            start: start.clone(),
+            centres,
+            ids,
+            rho,
+            members,
+            radius,
+        }
+    }
+
+    fn n_clusters(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    fn centre(&self, c: usize) -> &[f64] {
+        &self.centres[c * self.k..(c + 1) * self.k]
+    }
+
+    /// Distance of `q` to the centre of `c` (relative error below `4 gamma`).
+    #[inline(always)]
+    fn centre_distance(&self, q: &[f64], c: usize) -> f64 {
+        squared_distance(q, self.centre(c)).sqrt()
+    }
+
+    /// [`Layout::centre_distance`], or `None` when it proves cluster `c` prunable
+    /// ([`cluster_prunable`] with `s_hi`); the distance evaluation stops early once its partial
+    /// sum (a lower bound of the full one) already proves it.
+    #[inline(always)]
+    fn centre_distance_unless_prunable(
+        &self,
+        q: &[f64],
+        c: usize,
+        s_hi: f64,
+        gamma: f64,
+    ) -> Option<f64> {
+        let (lo, hi) = safety(gamma);
+        let r = self.radius[c];
+        let bound = (r * hi + s_hi) * hi / lo;
+        let v = squared_distance_bounded(q, self.centre(c), bound * bound);
+        if cluster_prunable(v.sqrt() * lo, r, s_hi, gamma) {
+            return None;
+        }
+        // Not provably prunable: the full distance (v is it unless the evaluation stopped early).
+        let dq = if v > bound * bound {
+            self.centre_distance(q, c)
+        } else {
+            v.sqrt()
+        };
+        (!cluster_prunable(dq * lo, r, s_hi, gamma)).then_some(dq)
+    }
+
+    /// Scans cluster `c` (`dq` = [`Layout::centre_distance`]) against `q`.
+    #[inline(always)]
+    fn visit(&self, q: &[f64], c: usize, dq: f64, gamma: f64, best: &mut f64, arg: &mut usize) {
+        let (a, b) = (self.start[c], self.start[c + 1]);
+        let scan = ClusterScan {
+            members: &self.members[a * self.k..b * self.k],
+            ids: &self.ids[a..b],
+            rho: &self.rho[a..b],
+            dq,
+        };
+        scan_cluster_impl(q, &scan, gamma, best, arg)
+    }
+
+    /// Centre norms `|c|`.
+    fn centre_norms(&self) -> Vec<f64> {
+        self.centres
+            .chunks_exact(self.k)
+            .map(|r| r.iter().map(|v| v * v).sum::<f64>().sqrt())
+            .collect()
+    }
+
+    fn centre_matrix(&self) -> Mat<f64> {
+        Mat::from_fn(self.n_clusters(), self.k, |c, j| {
+            self.centres[c * self.k + j]
+        })
+    }
+}
+
+/// `s_hi >= sqrt(best / (1 - gamma))`: a point whose true distance to the query exceeds it has a
+/// computed [`squared_distance`] above `best`.
+#[inline]
+fn reach(best: f64, gamma: f64) -> f64 {
+    (best / (1.0 - gamma)).sqrt() * safety(gamma).1
+}
+
+/// True when no member of a cluster (radius `r`) can be closer to the query than `best`, knowing a
+/// lower bound `a` of the true distance of the query to its centre: `a > r + s` with `s` =
+/// [`reach`], all roundings covered (sums of non-negative terms only).
+#[inline]
+fn cluster_prunable(a: f64, r: f64, s_hi: f64, gamma: f64) -> bool {
+    let (lo, hi) = safety(gamma);
+    a * lo > (r * hi + s_hi) * hi
+}
+
+fn nearest_rows_clustered_impl(
+    points: MatRef<'_, f64>,
+    queries: MatRef<'_, f64>,
+    clusters: &PointClusters,
+    query_clusters: Option<&PointClusters>,
+) -> Result<Vec<usize>, FmapError> {
     check_inputs(points, queries)?;
+    let (p_rm, q_rm) = (row_major(points), row_major(queries));
+    let (n, m, k) = (points.nrows(), queries.nrows(), points.ncols());
+    search_rows(
+        Rows {
+            data: &p_rm,
+            stride: k,
+            k,
+            n,
+        },
+        Rows {
+            data: &q_rm,
+            stride: k,
+            k,
+            n: m,
+        },
+        clusters,
+        query_clusters,
+    )
+}
+
+/// [`nearest_rows_clustered`] (`query_clusters = None`) or [`nearest_rows_dual`] on rows stored
+/// row by row (no copy of the inputs), e.g. an embedding computed transposed and a prefix of a
+/// basis. Same answers and guarantee.
+///
+/// # Errors
+/// [`FmapError::Dimension`] if the row lengths differ or a grouping groups a different number of
+/// rows; [`FmapError::InvalidArgument`] if `points` is empty while `queries` is not, or a value is
+/// not finite.
+pub fn nearest_rows_clustered_rows(
+    points: Rows<'_>,
+    queries: Rows<'_>,
+    clusters: &PointClusters,
+    query_clusters: Option<&PointClusters>,
+) -> Result<Vec<usize>, FmapError> {
+    if points.ncols() != queries.ncols() {
+        return Err(FmapError::Dimension(format!(
+            "nearest neighbours: points live in R^{} but queries in R^{}",
+            points.ncols(),
+            queries.ncols()
+        )));
+    }
+    if points.nrows() == 0 && queries.nrows() > 0 {
+        return Err(FmapError::InvalidArgument(
+            "nearest neighbours: no points to search".into(),
+        ));
+    }
+    for (name, r) in [("points", points), ("queries", queries)] {
+        if let Some((i, j, v)) = r.first_non_finite() {
+            return Err(FmapError::InvalidArgument(format!(
+                "nearest neighbours: {name}[{i}, {j}] = {v} is not finite"
+            )));
+        }
+    }
+    search_rows(points, queries, clusters, query_clusters)
+}
+
+fn search_rows(
+    points: Rows<'_>,
+    queries: Rows<'_>,
+    clusters: &PointClusters,
+    query_clusters: Option<&PointClusters>,
+) -> Result<Vec<usize>, FmapError> {
     let (n, m, k) = (points.nrows(), queries.nrows(), points.ncols());
     if clusters.n_points() != n {
         return Err(FmapError::Dimension(format!(
@@ -471,52 +1024,37 @@ pub fn nearest_rows_clustered(
             clusters.n_points()
         )));
     }
+    if let Some(qc) = query_clusters {
+        if qc.n_points() != m {
+            return Err(FmapError::Dimension(format!(
+                "query clusters group {} queries but there are {m}",
+                qc.n_points()
+            )));
+        }
+    }
     if m == 0 {
         return Ok(Vec::new());
     }
     if k == 0 {
         return Ok(vec![0; m]);
     }
-    let (start, order) = (&clusters.start, &clusters.order);
-    let n_c = start.len() - 1;
-    let mut members = vec![0.0; n * k];
-    for (t, &x) in order.iter().enumerate() {
-        for j in 0..k {
-            members[t * k + j] = points[(x, j)];
-        }
-    }
-    // Centres: member means (empty clusters get the origin and radius 0, and are never visited
-    // for lack of members).
-    let mut c_rm = vec![0.0; n_c * k];
-    for c in 0..n_c {
-        let cnt = (start[c + 1] - start[c]).max(1) as f64;
-        for t in start[c]..start[c + 1] {
-            for j in 0..k {
-                c_rm[c * k + j] += members[t * k + j];
-            }
-        }
-        for j in 0..k {
-            c_rm[c * k + j] /= cnt;
-        }
-    }
-    let centres = Mat::from_fn(n_c, k, |c, j| c_rm[c * k + j]);
-    let radius: Vec<f64> = (0..n_c)
-        .map(|c| {
-            (start[c]..start[c + 1])
-                .map(|t| squared_distance(&members[t * k..(t + 1) * k], &c_rm[c * k..(c + 1) * k]))
-                .fold(0.0f64, f64::max)
-                .sqrt()
-        })
-        .collect();
-    let c_norm: Vec<f64> = c_rm
-        .chunks_exact(k)
-        .map(|r| r.iter().map(|v| v * v).sum::<f64>().sqrt())
-        .collect();
-    let q_rm = row_major(queries);
+    let layout = Layout::new(points, clusters);
     let gamma = gamma(k);
-    let queries_cm = queries.to_owned();
-
     let mut out = vec![0usize; m];
+    match query_clusters {
+        None => search_all(&layout, queries, gamma, &mut out),
+        Some(qc) => search_dual(&layout, queries, qc, gamma, &mut out),
+    }
+    Ok(out)
+}
+
+/// For each query: bounds to every centre from one product per tile of queries, the cluster of
+/// smallest bound first, then the others that the bound does not exclude.
+fn search_all(layout: &Layout, queries: Rows<'_>, gamma: f64, out: &mut [usize]) {
+    let n_c = layout.n_clusters();
+    let centres = layout.centre_matrix();
+    let c_norm = layout.centre_norms();
+    let q_mat = queries.as_mat();
     out.par_chunks_mut(QUERY_TILE)
         .enumerate()
         .for_each(|(t, out_tile)| {
@@ -527,53 +1065,265 @@ pub fn nearest_rows_clustered(
                 g.as_mut(),
                 Accum::Replace,
                 centres.as_ref(),
-                queries_cm.as_ref().subrows(q0, nq).transpose(),
+                q_mat.subrows(q0, nq).transpose(),
                 1.0,
                 Par::Seq,
             );
-            let mut lb: Vec<(f64, usize)> = Vec::with_capacity(n_c);
-            for (j, slot) in out_tile.iter_mut().enumerate() {
-                let qy = &q_rm[(q0 + j) * k..(q0 + j + 1) * k];
-                let qn2: f64 = qy.iter().map(|v| v * v).sum();
-                let qn = qn2.sqrt();
-                let col = g.col_as_slice(j);
-                lb.clear();
-                for c in 0..n_c {
-                    let d2 = qn2 + c_norm[c] * c_norm[c] - 2.0 * col[c];
-                    let err = 4.0 * gamma * (qn + c_norm[c]) * (qn + c_norm[c]);
-                    let a = (d2 - err).max(0.0).sqrt();
-                    lb.push((a * (1.0 - 4.0 * gamma) - radius[c] * (1.0 + 4.0 * gamma), c));
+            let tile = AllTile {
+                layout,
+                queries,
+                c_norm: &c_norm,
+                g: &g,
+                q0,
+                gamma,
+            };
+            run_all_tile(&tile, out_tile);
+        });
+}
+
+/// One tile of queries of [`search_all`].
+struct AllTile<'a> {
+    layout: &'a Layout,
+    queries: Rows<'a>,
+    c_norm: &'a [f64],
+    /// Products of the centres with the tile's queries (`n_c x nq`).
+    g: &'a Mat<f64>,
+    q0: usize,
+    gamma: f64,
+}
+
+impl AllTile<'_> {
+    #[inline(always)]
+    fn run(&self, out_tile: &mut [usize]) {
+        let (layout, gamma) = (self.layout, self.gamma);
+        let n_c = layout.n_clusters();
+        let radius = &layout.radius;
+        let lo = safety(gamma).0;
+        let mut lb = vec![0.0f64; n_c];
+        let mut todo: Vec<(f64, usize)> = Vec::with_capacity(n_c);
+        for (j, slot) in out_tile.iter_mut().enumerate() {
+            let qy = self.queries.row(self.q0 + j);
+            let qn2: f64 = qy.iter().map(|v| v * v).sum();
+            // lb[c]: a lower bound of the true distance of q to centre c.
+            centre_bounds_impl(self.g.col_as_slice(j), self.c_norm, qn2, gamma, &mut lb);
+            // Visit the cluster of smallest `lb - r` first (ties to the smallest index), then the
+            // others that can still hold a closer point, by increasing `lb - r`.
+            let mut first = 0;
+            for c in 1..n_c {
+                if lb[c] - radius[c] < lb[first] - radius[first] {
+                    first = c;
                 }
-                // Visit the cluster of smallest bound first, then only those that can still
-                // hold a closer point, by increasing bound.
-                let mut best = f64::INFINITY;
-                let mut arg = usize::MAX;
-                let first = lb
-                    .iter()
-                    .copied()
-                    .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))
-                    .map_or(0, |(_, c)| c);
-                let visit = |c: usize, best: &mut f64, arg: &mut usize| {
-                    scan_rows(
-                        qy,
-                        &members[start[c] * k..start[c + 1] * k],
-                        &order[start[c]..start[c + 1]],
-                        best,
-                        arg,
-                    )
-                };
-                visit(first, &mut best, &mut arg);
-                let prunable = |l: f64, best: f64| l > 0.0 && l * l * (1.0 - 4.0 * gamma) > best;
-                lb.retain(|&(l, c)| c != first && !prunable(l, best));
-                lb.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-                for &(l, c) in &lb {
-                    if prunable(l, best) {
+            }
+            let (mut best, mut arg) = (f64::INFINITY, usize::MAX);
+            let dq = layout.centre_distance(qy, first);
+            layout.visit(qy, first, dq, gamma, &mut best, &mut arg);
+            let mut s_hi = reach(best, gamma);
+            todo.clear();
+            todo.extend(
+                (0..n_c)
+                    .filter(|&c| c != first && !cluster_prunable(lb[c], radius[c], s_hi, gamma))
+                    .map(|c| (lb[c] - radius[c], c)),
+            );
+            todo.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+            for &(_, c) in &todo {
+                if cluster_prunable(lb[c], radius[c], s_hi, gamma) {
+                    continue;
+                }
+                let dq = layout.centre_distance(qy, c);
+                if cluster_prunable(dq * lo, radius[c], s_hi, gamma) {
+                    continue;
+                }
+                let before = best;
+                layout.visit(qy, c, dq, gamma, &mut best, &mut arg);
+                if best < before {
+                    s_hi = reach(best, gamma);
+                }
+            }
+            *slot = arg;
+        }
+    }
+}
+
+/// Query groups per product tile of [`search_dual`].
+const GROUP_TILE: usize = 16;
+
+/// [`nearest_rows_dual`]'s search (method there).
+fn search_dual(
+    layout: &Layout,
+    queries: Rows<'_>,
+    groups: &PointClusters,
+    gamma: f64,
+    out: &mut [usize],
+) {
+    let (k, n_c) = (layout.k, layout.n_clusters());
+    let centres = layout.centre_matrix();
+    let c_norm = layout.centre_norms();
+    let n_g = groups.start.len() - 1;
+    let answers: Vec<Vec<(usize, usize)>> = (0..n_g.div_ceil(GROUP_TILE))
+        .into_par_iter()
+        .map(|tile| {
+            let g0 = tile * GROUP_TILE;
+            let ng = GROUP_TILE.min(n_g - g0);
+            // Group centres (means of their queries; an empty group keeps the origin).
+            let mut gc = Mat::<f64>::zeros(ng, k);
+            for t in 0..ng {
+                let members = &groups.order[groups.start[g0 + t]..groups.start[g0 + t + 1]];
+                for &y in members {
+                    for (j, &v) in queries.row(y).iter().enumerate() {
+                        gc[(t, j)] += v;
+                    }
+                }
+                let cnt = members.len().max(1) as f64;
+                for j in 0..k {
+                    gc[(t, j)] /= cnt;
+                }
+            }
+            let mut dots = Mat::<f64>::zeros(n_c, ng);
+            matmul(
+                dots.as_mut(),
+                Accum::Replace,
+                centres.as_ref(),
+                gc.as_ref().transpose(),
+                1.0,
+                Par::Seq,
+            );
+            let tile = DualTile {
+                layout,
+                queries,
+                groups,
+                c_norm: &c_norm,
+                gc: &gc,
+                dots: &dots,
+                g0,
+                gamma,
+            };
+            let mut found = Vec::new();
+            run_dual_tile(&tile, &mut found);
+            found
+        })
+        .collect();
+    for (y, x) in answers.into_iter().flatten() {
+        out[y] = x;
+    }
+}
+
+/// One tile of query groups of [`search_dual`].
+struct DualTile<'a> {
+    layout: &'a Layout,
+    queries: Rows<'a>,
+    groups: &'a PointClusters,
+    c_norm: &'a [f64],
+    /// Group centres (`ng x k`).
+    gc: &'a Mat<f64>,
+    /// Products of the point centres with the group centres (`n_c x ng`).
+    dots: &'a Mat<f64>,
+    g0: usize,
+    gamma: f64,
+}
+
+impl DualTile<'_> {
+    #[inline(always)]
+    fn run(&self, found: &mut Vec<(usize, usize)>) {
+        let (layout, gamma, groups) = (self.layout, self.gamma, self.groups);
+        let (k, n_c) = (layout.k, layout.n_clusters());
+        let (lo, hi) = safety(gamma);
+        let radius = &layout.radius;
+        let cmp = |x: &(f64, usize), y: &(f64, usize)| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1));
+        let mut lb = vec![0.0f64; n_c];
+        let mut list: Vec<(f64, usize)> = Vec::with_capacity(n_c);
+        let mut centre = vec![0.0; k];
+        for t in 0..self.gc.nrows() {
+            for (j, v) in centre.iter_mut().enumerate() {
+                *v = self.gc[(t, j)];
+            }
+            let cn2: f64 = centre.iter().map(|v| v * v).sum();
+            centre_bounds_impl(self.dots.col_as_slice(t), self.c_norm, cn2, gamma, &mut lb);
+            // Keys D_lo(c_Q, c) lo - r_c hi of every cluster, put in increasing order lazily, a
+            // chunk at a time (most queries stop within the first chunk); `slack` bounds the
+            // rounding error of any key.
+            list.clear();
+            list.extend((0..n_c).map(|c| (lb[c] * lo - radius[c] * hi, c)));
+            let slack = 8.0
+                * gamma
+                * (0..n_c)
+                    .map(|c| lb[c] + radius[c] * hi)
+                    .fold(0.0f64, f64::max);
+            let mut sorted = 0;
+            let g = self.g0 + t;
+            for &y in &groups.order[groups.start[g]..groups.start[g + 1]] {
+                let qy = self.queries.row(y);
+                let delta_hi = squared_distance(qy, &centre).sqrt() * hi;
+                let (mut best, mut arg) = (f64::INFINITY, usize::MAX);
+                let mut s_hi = f64::INFINITY;
+                let mut limit = f64::INFINITY;
+                for i in 0..n_c {
+                    if i == sorted {
+                        let end = (sorted + LIST_CHUNK).min(n_c);
+                        let rest = &mut list[sorted..];
+                        if end < n_c {
+                            rest.select_nth_unstable_by(end - sorted - 1, cmp);
+                        }
+                        rest[..end - sorted].sort_unstable_by(cmp);
+                        sorted = end;
+                    }
+                    let (key, c) = list[i];
+                    // Every later cluster c' has D(c_Q, c') - r_c' > s + ||q - c_Q||, so
+                    // ||q - c'|| - r_c' > s: none can hold a closer point.
+                    if key > limit {
                         break;
                     }
-                    visit(c, &mut best, &mut arg);
+                    if let Some(dq) = layout.centre_distance_unless_prunable(qy, c, s_hi, gamma) {
+                        let before = best;
+                        layout.visit(qy, c, dq, gamma, &mut best, &mut arg);
+                        if best < before {
+                            s_hi = reach(best, gamma);
+                            limit = slack + (s_hi + delta_hi) * hi;
+                        }
+                    }
                 }
-                *slot = arg;
+                found.push((y, arg));
             }
-        });
-    Ok(out)
+        }
+    }
 }
+
+/// Declares `$name(args)`, which runs `$body` compiled for AVX-512F or AVX2 when the CPU has them
+/// (the code inlined into it then uses the wider registers), else as is: the same operations in
+/// the same order on every path (no FMA contraction), so the results are identical.
+macro_rules! simd_dispatch {
+    ($name:ident, $avx512:ident, $avx2:ident, ($($arg:ident: $ty:ty),*), $body:expr) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx512f")]
+        unsafe fn $avx512($($arg: $ty),*) {
+            $body
+        }
+
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2")]
+        unsafe fn $avx2($($arg: $ty),*) {
+            $body
+        }
+
+        fn $name($($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: the CPU supports AVX-512F (checked just above).
+                    unsafe { $avx512($($arg),*) };
+                    return;
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU supports AVX2 (checked just above).
+                    unsafe { $avx2($($arg),*) };
+                    return;
+                }
+            }
+            $body
+        }
+    };
+}
+
+simd_dispatch!(run_all_tile, run_all_tile_avx512, run_all_tile_avx2,
+    (tile: &AllTile<'_>, out: &mut [usize]), tile.run(out));
+simd_dispatch!(run_dual_tile, run_dual_tile_avx512, run_dual_tile_avx2,
+    (tile: &DualTile<'_>, found: &mut Vec<(usize, usize)>), tile.run(found));

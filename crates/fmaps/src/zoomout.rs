@@ -12,7 +12,7 @@
 //! nearest neighbours, [`crate::nearest`], the dominant term) + `2 n2 k1_{t+1} k2_{t+1}`
 //! (conversion) flops. Buffers (embedding, gather, maps) are allocated once and reused.
 
-use crate::convert::{fmap_from_p2p_into, p2p_from_fmap_into, spectral_clusters};
+use crate::convert::{fmap_from_p2p_into, p2p_from_fmap_into, Embedding, SearchPlan};
 use crate::FmapError;
 use faer::{Mat, MatRef};
 use tofu_geometry::eigen::Eigenbasis;
@@ -96,20 +96,21 @@ pub fn zoomout_refine(
     }
     let v1 = basis1.vectors.as_ref();
     let v2 = basis2.vectors.as_ref();
-    let (mut emb, mut gather) = (Mat::zeros(0, 0), Mat::zeros(0, 0));
+    let (mut emb, mut gather) = (Embedding::default(), Mat::zeros(0, 0));
     let mut c = fmap_12.to_owned();
     let mut next = Mat::zeros(0, 0);
     let (mut a1, mut a2) = (k1, k2);
-    // One grouping of shape 1's vertices, by their final-size spectral embedding, serves every
-    // search (the embeddings Phi1 C^T are near-isometric images of it).
-    let clusters = spectral_clusters(v1.subcols(0, k1 + options.n_iter * options.step1))?;
+    let plan = SearchPlan::new(
+        v1.subcols(0, k1 + options.n_iter * options.step1),
+        v2.subcols(0, k2 + options.n_iter * options.step2),
+    )?;
     for _ in 0..options.n_iter {
         let p2p = p2p_from_fmap_into(
             c.as_ref(),
             v1.subcols(0, a1),
             v2.subcols(0, a2),
             &mut emb,
-            clusters.as_ref(),
+            Some(&plan),
         )?;
         a1 += options.step1;
         a2 += options.step2;
@@ -128,7 +129,7 @@ pub fn zoomout_refine(
         v1.subcols(0, a1),
         v2.subcols(0, a2),
         &mut emb,
-        clusters.as_ref(),
+        Some(&plan),
     )?;
     Ok(ZoomOutResult { fmap_12: c, p2p_21 })
 }

@@ -162,8 +162,9 @@ fn rejects_bad_input() {
     assert!(zoomout_refine(nan.as_ref(), &b1, &b2, &ZoomOutOptions::from_to(4, 5)).is_err());
 }
 
-/// Above `PRUNE_MIN_POINTS` vertices ZoomOut reuses one grouping of shape 1 for every search; it
-/// must still equal the naive loop over the public conversions (each grouping its own points).
+/// Above `PRUNE_MIN_POINTS` vertices ZoomOut reuses one grouping of each shape for every search
+/// (the dual search on row-major embeddings); it must still equal the naive loop over the public
+/// conversions (each grouping its own points).
 #[test]
 fn zoomout_with_shared_clusters_equals_naive_loop() {
     let b1 = synthetic_basis(2600, 14, 21);
