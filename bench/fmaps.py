@@ -8,7 +8,8 @@ fmap_12 (50 x 50) is Phi2^T A2 Phi1 of the identity correspondence (FAUST is reg
 noise of standard deviation NOISE per entry (seeded), a stand-in for a descriptor-based map.
 
 Timed (wall clock, median of REPS; ours with all rayon threads, pyFM with its default n_jobs and
-numpy's BLAS threads):
+numpy's BLAS threads; ours runs first, in its own process, so that numpy's idle BLAS threads, which
+spin for a while after each call, do not compete with it):
   p2p conversion    p2p_21 from the 50 x 50 fmap_12: ours p2p_21_from_fmap_12 (embedding + exact
                     pruned nearest neighbours), pyFM spectral.FM_to_p2p (embedding + its knn_query).
   ZoomOut 50->100   ours zoomout_refine(ZoomOutOptions::from_to(50, 100)) returning fmap_12 (100 x 100)
@@ -71,12 +72,12 @@ def main():
         c0 = c_true + NOISE * rng.standard_normal(c_true.shape)
         np.save(f"{d}/fmap0.npy", np.ascontiguousarray(c0).ravel())
 
+        ours = json.loads(subprocess.run([exe, "run", d, str(K0), str(K_FINAL), str(REPS)], check=True,
+                                         capture_output=True, text=True).stdout)
+
         t_py_p2p, p2p_py = median_time(REPS, lambda: spectral.FM_to_p2p(c0, phi1, phi2))
         t_py_zo, (c_py, p2p_zo_py) = median_time(
             REPS, lambda: zoomout_refine(c0, phi1, phi2, nit=K_FINAL - K0, step=1, A2=A2, return_p2p=True))
-
-        ours = json.loads(subprocess.run([exe, "run", d, str(K0), str(K_FINAL), str(REPS)], check=True,
-                                         capture_output=True, text=True).stdout)
         p2p_ours = np.load(f"{d}/p2p_ours.npy")
         p2p_zo_ours = np.load(f"{d}/p2p_zo_ours.npy")
 

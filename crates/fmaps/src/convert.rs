@@ -14,12 +14,13 @@
 //! `C` is orthonormal, and the better-posed one when `k2 > k1`).
 
 use crate::nearest::{
-    nearest_rows, nearest_rows_clustered_rows, nearest_rows_pruned, row_major, PointClusters, Rows,
+    nearest_rows, nearest_rows_checked, nearest_rows_pruned, row_major, PointClusters, Rows,
     QUERY_GROUP,
 };
 use crate::FmapError;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatMut, MatRef, Par};
+use rayon::prelude::*;
 use tofu_geometry::eigen::Eigenbasis;
 
 fn check_k(name: &str, k: usize, basis: &Eigenbasis) -> Result<(), FmapError> {
@@ -60,13 +61,17 @@ pub(crate) fn fmap_from_p2p_into(
 ) {
     let (n2, k1, k2) = (phi2.nrows(), phi1.ncols(), phi2.ncols());
     gather.resize_with(n2, k1, |_, _| 0.0);
-    for j in 0..k1 {
-        let src = phi1.col(j);
-        let mut dst = gather.as_mut().col_mut(j);
-        for y in 0..n2 {
-            dst[y] = mass2[y] * src[p2p_21[y]];
-        }
-    }
+    // Columns in parallel (each written by one task: the same values for any thread count).
+    gather
+        .as_mut()
+        .par_col_chunks_mut(1)
+        .enumerate()
+        .for_each(|(j, mut dst)| {
+            let src = phi1.col(j);
+            for y in 0..n2 {
+                dst[(y, 0)] = mass2[y] * src[p2p_21[y]];
+            }
+        });
     out.resize_with(k2, k1, |_, _| 0.0);
     product_in_blocks(out.as_mut(), phi2.transpose(), gather.as_ref(), false);
 }
@@ -166,10 +171,20 @@ impl SearchPlan {
         } else {
             None
         };
+        let phi2_rows = row_major(phi2);
+        let stride = phi2.ncols();
+        // The queries are checked here once, not at every search.
+        if let Some((i, j, v)) =
+            Rows::new(&phi2_rows, phi2.nrows(), stride, stride)?.first_non_finite()
+        {
+            return Err(FmapError::InvalidArgument(format!(
+                "basis of shape 2: entry [{i}, {j}] = {v} is not finite"
+            )));
+        }
         Ok(SearchPlan {
             groups,
-            phi2_rows: row_major(phi2),
-            stride: phi2.ncols(),
+            phi2_rows,
+            stride,
         })
     }
 }
@@ -184,6 +199,7 @@ pub(crate) fn p2p_from_fmap_into(
     phi2: MatRef<'_, f64>,
     scratch: &mut Embedding,
     plan: Option<&SearchPlan>,
+    hint: Option<&[usize]>,
 ) -> Result<Vec<usize>, FmapError> {
     let (n1, k2) = (phi1.nrows(), fmap_12.nrows());
     // Phi1 C^T (n1 x k2) by one product in its natural (column-major) layout.
@@ -200,11 +216,13 @@ pub(crate) fn p2p_from_fmap_into(
             let rows = &mut scratch.rows;
             rows.resize(n1 * k2, 0.0);
             transpose_into(emb.as_ref(), rows);
-            nearest_rows_clustered_rows(
+            nearest_rows_checked(
                 Rows::new(rows, n1, k2, k2)?,
                 Rows::new(phi2_rows, phi2.nrows(), k2, *stride)?,
                 points,
                 Some(queries),
+                false,
+                hint,
             )
         }
         _ => nearest_spectral(emb.as_ref(), phi2),
@@ -255,22 +273,18 @@ fn product_in_blocks(
 /// `m` (`n x k`) stored row by row into `out` (`n k` values), by blocks of rows that stay in cache.
 fn transpose_into(m: MatRef<'_, f64>, out: &mut [f64]) {
     const BLOCK: usize = 64;
-    let (n, k) = (m.nrows(), m.ncols());
-    let mut i0 = 0;
-    while i0 < n {
-        let i1 = (i0 + BLOCK).min(n);
-        for j in 0..k {
-            let col = &m
-                .col(j)
-                .try_as_col_major()
-                .expect("a Mat column is contiguous")
-                .as_slice()[i0..i1];
-            for (t, &v) in col.iter().enumerate() {
-                out[(i0 + t) * k + j] = v;
+    let k = m.ncols();
+    out.par_chunks_mut(BLOCK * k.max(1))
+        .enumerate()
+        .for_each(|(b, block)| {
+            let i0 = b * BLOCK;
+            for j in 0..k {
+                let col = m.col(j);
+                for (t, row) in block.chunks_exact_mut(k).enumerate() {
+                    row[j] = col[i0 + t];
+                }
             }
-        }
-        i0 = i1;
-    }
+        });
 }
 
 /// Point sets of at least this many rows are searched with [`nearest_rows_pruned`] (spectral
@@ -309,6 +323,7 @@ pub fn p2p_21_from_fmap_12(
         basis1.vectors.as_ref().subcols(0, k1),
         basis2.vectors.as_ref().subcols(0, k2),
         &mut Embedding::default(),
+        None,
         None,
     )
 }

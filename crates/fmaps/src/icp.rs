@@ -89,14 +89,14 @@ pub fn icp_refine(
         (Embedding::default(), Mat::zeros(0, 0), Mat::zeros(0, 0));
     let mut c = fmap_12.to_owned();
     let plan = SearchPlan::new(phi1, phi2)?;
-    let mut p2p = p2p_from_fmap_into(c.as_ref(), phi1, phi2, &mut emb, Some(&plan))?;
+    let mut p2p = p2p_from_fmap_into(c.as_ref(), phi1, phi2, &mut emb, Some(&plan), None)?;
     let mut iterations = 0;
     let mut converged = false;
     while iterations < options.max_iter {
         fmap_from_p2p_into(&p2p, phi1, phi2, &basis2.mass, &mut gather, &mut c_new);
         c = nearest_orthonormal(c_new.as_ref())?;
         iterations += 1;
-        let next = p2p_from_fmap_into(c.as_ref(), phi1, phi2, &mut emb, Some(&plan))?;
+        let next = p2p_from_fmap_into(c.as_ref(), phi1, phi2, &mut emb, Some(&plan), Some(&p2p))?;
         let same = next == p2p;
         p2p = next;
         if same {

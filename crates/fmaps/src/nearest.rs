@@ -775,7 +775,7 @@ impl<'a> Rows<'a> {
     }
 
     /// The first entry that is not finite, as `(row, column, value)`.
-    fn first_non_finite(&self) -> Option<(usize, usize, f64)> {
+    pub(crate) fn first_non_finite(&self) -> Option<(usize, usize, f64)> {
         (0..self.n).find_map(|i| {
             self.row(i)
                 .iter()
@@ -784,6 +784,9 @@ impl<'a> Rows<'a> {
         })
     }
 }
+
+/// A cluster's centre and its members as `(distance to the centre, index)`, farthest first.
+type ClusterOrder = (Vec<f64>, Vec<(f64, usize)>);
 
 /// The points of a grouping laid out for the search: member rows gathered cluster by cluster, each
 /// cluster's members by decreasing distance to its centre.
@@ -801,6 +804,8 @@ struct Layout {
     members: Vec<f64>,
     /// Largest `rho` of each cluster (0 for an empty one).
     radius: Vec<f64>,
+    /// Slot of each point.
+    slot_of: Vec<usize>,
 }
 
 impl Layout {
@@ -808,41 +813,51 @@ impl Layout {
         let (n, k) = (points.nrows(), points.ncols());
         let (start, order) = (&clusters.start, &clusters.order);
         let n_c = start.len() - 1;
-        let row = |x: usize| points.row(x);
-        // Centres: member means (empty clusters get the origin and radius 0, and are never
-        // visited for lack of members).
-        let mut centres = vec![0.0; n_c * k];
-        for c in 0..n_c {
-            let cnt = (start[c + 1] - start[c]).max(1) as f64;
-            let centre = &mut centres[c * k..(c + 1) * k];
-            for &x in &order[start[c]..start[c + 1]] {
-                for (v, &p) in centre.iter_mut().zip(row(x)) {
-                    *v += p;
+        // Per cluster (in parallel): the centre, the members' mean (empty clusters get the origin
+        // and radius 0, and are never visited for lack of members), and the members by
+        // decreasing distance to it.
+        let per_cluster: Vec<ClusterOrder> = (0..n_c)
+            .into_par_iter()
+            .with_min_len(16)
+            .map(|c| {
+                let ms = &order[start[c]..start[c + 1]];
+                let mut centre = vec![0.0; k];
+                for &x in ms {
+                    for (v, &p) in centre.iter_mut().zip(points.row(x)) {
+                        *v += p;
+                    }
                 }
-            }
-            for v in centre.iter_mut() {
-                *v /= cnt;
-            }
-        }
-        let mut ids = vec![0usize; n];
-        let mut rho = vec![0.0f64; n];
-        let mut members = vec![0.0; n * k];
-        let mut by_rho: Vec<(f64, usize)> = Vec::new();
-        for c in 0..n_c {
-            let centre = &centres[c * k..(c + 1) * k];
-            by_rho.clear();
-            by_rho.extend(
-                order[start[c]..start[c + 1]]
+                let cnt = ms.len().max(1) as f64;
+                for v in centre.iter_mut() {
+                    *v /= cnt;
+                }
+                let mut by_rho: Vec<(f64, usize)> = ms
                     .iter()
-                    .map(|&x| (squared_distance(row(x), centre).sqrt(), x)),
-            );
-            by_rho.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-            for (t, &(r, x)) in (start[c]..start[c + 1]).zip(&by_rho) {
-                ids[t] = x;
-                rho[t] = r;
-                members[t * k..(t + 1) * k].copy_from_slice(row(x));
+                    .map(|&x| (squared_distance(points.row(x), &centre).sqrt(), x))
+                    .collect();
+                by_rho.sort_unstable_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+                (centre, by_rho)
+            })
+            .collect();
+        let mut centres = Vec::with_capacity(n_c * k);
+        let mut ids = Vec::with_capacity(n);
+        let mut rho = Vec::with_capacity(n);
+        for (centre, by_rho) in &per_cluster {
+            centres.extend_from_slice(centre);
+            for &(r, x) in by_rho {
+                rho.push(r);
+                ids.push(x);
             }
         }
+        let mut members = vec![0.0; n * k];
+        members
+            .par_chunks_mut(k * 256)
+            .zip(ids.par_chunks(256))
+            .for_each(|(block, xs)| {
+                for (dst, &x) in block.chunks_exact_mut(k).zip(xs) {
+                    dst.copy_from_slice(points.row(x));
+                }
+            });
         let radius = (0..n_c)
             .map(|c| {
                 if start[c] < start[c + 1] {
@@ -852,7 +867,12 @@ impl Layout {
                 }
             })
             .collect();
+        let mut slot_of = vec![0usize; n];
+        for (t, &x) in ids.iter().enumerate() {
+            slot_of[x] = t;
+        }
         Layout {
+            slot_of,
             k,
             start: start.clone(),
             centres,
@@ -861,6 +881,12 @@ impl Layout {
             members,
             radius,
         }
+    }
+
+    /// Row of slot `t`.
+    #[inline(always)]
+    fn member(&self, t: usize) -> &[f64] {
+        &self.members[t * self.k..(t + 1) * self.k]
     }
 
     fn n_clusters(&self) -> usize {
@@ -972,6 +998,7 @@ fn nearest_rows_clustered_impl(
         },
         clusters,
         query_clusters,
+        None,
     )
 }
 
@@ -989,6 +1016,32 @@ pub fn nearest_rows_clustered_rows(
     clusters: &PointClusters,
     query_clusters: Option<&PointClusters>,
 ) -> Result<Vec<usize>, FmapError> {
+    nearest_rows_checked(points, queries, clusters, query_clusters, true, None)
+}
+
+/// [`nearest_rows_clustered_rows`], checking the queries for non-finite values only when
+/// `check_queries` (a caller that searches the same queries many times checks them once), and
+/// with the dual search started, for query `y`, from the point `hint[y]` when given (e.g. the
+/// previous iteration's answer: its distance is the first `best`, which only orders the work;
+/// the answer is the same for any hint).
+pub(crate) fn nearest_rows_checked(
+    points: Rows<'_>,
+    queries: Rows<'_>,
+    clusters: &PointClusters,
+    query_clusters: Option<&PointClusters>,
+    check_queries: bool,
+    hint: Option<&[usize]>,
+) -> Result<Vec<usize>, FmapError> {
+    if let Some(h) = hint {
+        if h.len() != queries.nrows() || h.iter().any(|&x| x >= points.nrows()) {
+            return Err(FmapError::InvalidArgument(format!(
+                "nearest neighbours: {} hints for {} queries, or a hint beyond the {} points",
+                h.len(),
+                queries.nrows(),
+                points.nrows()
+            )));
+        }
+    }
     if points.ncols() != queries.ncols() {
         return Err(FmapError::Dimension(format!(
             "nearest neighbours: points live in R^{} but queries in R^{}",
@@ -1001,14 +1054,18 @@ pub fn nearest_rows_clustered_rows(
             "nearest neighbours: no points to search".into(),
         ));
     }
-    for (name, r) in [("points", points), ("queries", queries)] {
+    let checked = if check_queries { 2 } else { 1 };
+    for (name, r) in [("points", points), ("queries", queries)]
+        .into_iter()
+        .take(checked)
+    {
         if let Some((i, j, v)) = r.first_non_finite() {
             return Err(FmapError::InvalidArgument(format!(
                 "nearest neighbours: {name}[{i}, {j}] = {v} is not finite"
             )));
         }
     }
-    search_rows(points, queries, clusters, query_clusters)
+    search_rows(points, queries, clusters, query_clusters, hint)
 }
 
 fn search_rows(
@@ -1016,6 +1073,7 @@ fn search_rows(
     queries: Rows<'_>,
     clusters: &PointClusters,
     query_clusters: Option<&PointClusters>,
+    hint: Option<&[usize]>,
 ) -> Result<Vec<usize>, FmapError> {
     let (n, m, k) = (points.nrows(), queries.nrows(), points.ncols());
     if clusters.n_points() != n {
@@ -1043,7 +1101,7 @@ fn search_rows(
     let mut out = vec![0usize; m];
     match query_clusters {
         None => search_all(&layout, queries, gamma, &mut out),
-        Some(qc) => search_dual(&layout, queries, qc, gamma, &mut out),
+        Some(qc) => search_dual(&layout, queries, qc, gamma, hint, &mut out),
     }
     Ok(out)
 }
@@ -1153,6 +1211,7 @@ fn search_dual(
     queries: Rows<'_>,
     groups: &PointClusters,
     gamma: f64,
+    hint: Option<&[usize]>,
     out: &mut [usize],
 ) {
     let (k, n_c) = (layout.k, layout.n_clusters());
@@ -1196,6 +1255,7 @@ fn search_dual(
                 dots: &dots,
                 g0,
                 gamma,
+                hint,
             };
             let mut found = Vec::new();
             run_dual_tile(&tile, &mut found);
@@ -1219,6 +1279,7 @@ struct DualTile<'a> {
     dots: &'a Mat<f64>,
     g0: usize,
     gamma: f64,
+    hint: Option<&'a [usize]>,
 }
 
 impl DualTile<'_> {
@@ -1231,6 +1292,7 @@ impl DualTile<'_> {
         let cmp = |x: &(f64, usize), y: &(f64, usize)| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1));
         let mut lb = vec![0.0f64; n_c];
         let mut list: Vec<(f64, usize)> = Vec::with_capacity(n_c);
+        let mut starts: Vec<(f64, f64, usize)> = Vec::new();
         let mut centre = vec![0.0; k];
         for t in 0..self.gc.nrows() {
             for (j, v) in centre.iter_mut().enumerate() {
@@ -1238,29 +1300,57 @@ impl DualTile<'_> {
             }
             let cn2: f64 = centre.iter().map(|v| v * v).sum();
             centre_bounds_impl(self.dots.col_as_slice(t), self.c_norm, cn2, gamma, &mut lb);
-            // Keys D_lo(c_Q, c) lo - r_c hi of every cluster, put in increasing order lazily, a
-            // chunk at a time (most queries stop within the first chunk); `slack` bounds the
-            // rounding error of any key.
-            list.clear();
-            list.extend((0..n_c).map(|c| (lb[c] * lo - radius[c] * hi, c)));
+            // Keys D_lo(c_Q, c) lo - r_c hi; `slack` bounds the rounding error of any key.
             let slack = 8.0
                 * gamma
                 * (0..n_c)
                     .map(|c| lb[c] + radius[c] * hi)
                     .fold(0.0f64, f64::max);
-            let mut sorted = 0;
             let g = self.g0 + t;
-            for &y in &groups.order[groups.start[g]..groups.start[g + 1]] {
+            let members = &groups.order[groups.start[g]..groups.start[g + 1]];
+            // Per query: the distance bound to the group centre and the first `best` (the
+            // hint's distance, if any), hence the first limit on keys.
+            starts.clear();
+            for &y in members {
                 let qy = self.queries.row(y);
                 let delta_hi = squared_distance(qy, &centre).sqrt() * hi;
-                let (mut best, mut arg) = (f64::INFINITY, usize::MAX);
-                let mut s_hi = f64::INFINITY;
-                let mut limit = f64::INFINITY;
-                for i in 0..n_c {
+                let (best, arg) = match self.hint {
+                    Some(h) => (
+                        squared_distance(qy, layout.member(layout.slot_of[h[y]])),
+                        h[y],
+                    ),
+                    None => (f64::INFINITY, usize::MAX),
+                };
+                starts.push((delta_hi, best, arg));
+            }
+            // Keys above every query's first limit can never be visited (limits only decrease),
+            // so only the others are listed; the list is put in increasing order lazily, a chunk
+            // at a time (most queries stop within the first chunk).
+            let first_limit = |&(delta_hi, best, _): &(f64, f64, usize)| {
+                slack + (reach(best, gamma) + delta_hi) * hi
+            };
+            let cap = starts
+                .iter()
+                .map(first_limit)
+                .fold(f64::NEG_INFINITY, f64::max);
+            list.clear();
+            list.extend(
+                (0..n_c)
+                    .map(|c| (lb[c] * lo - radius[c] * hi, c))
+                    .filter(|&(key, _)| key <= cap),
+            );
+            let n_list = list.len();
+            let mut sorted = 0;
+            for (&y, start) in members.iter().zip(&starts) {
+                let qy = self.queries.row(y);
+                let (delta_hi, mut best, mut arg) = *start;
+                let mut s_hi = reach(best, gamma);
+                let mut limit = first_limit(start);
+                for i in 0..n_list {
                     if i == sorted {
-                        let end = (sorted + LIST_CHUNK).min(n_c);
+                        let end = (sorted + LIST_CHUNK).min(n_list);
                         let rest = &mut list[sorted..];
-                        if end < n_c {
+                        if end < n_list {
                             rest.select_nth_unstable_by(end - sorted - 1, cmp);
                         }
                         rest[..end - sorted].sort_unstable_by(cmp);
@@ -1327,3 +1417,51 @@ simd_dispatch!(run_all_tile, run_all_tile_avx512, run_all_tile_avx2,
     (tile: &AllTile<'_>, out: &mut [usize]), tile.run(out));
 simd_dispatch!(run_dual_tile, run_dual_tile_avx512, run_dual_tile_avx2,
     (tile: &DualTile<'_>, found: &mut Vec<(usize, usize)>), tile.run(found));
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(48))]
+
+        /// Any hints (here arbitrary points) leave the dual search's answers equal to the brute
+        /// force's, as do skipped query checks.
+        #[test]
+        fn any_hints_are_exact(
+            k in 1usize..10,
+            pts in prop::collection::vec(prop::collection::vec(-3.0f64..3.0, 10), 1..90),
+            qs in prop::collection::vec(prop::collection::vec(-3.0f64..3.0, 10), 1..50),
+            seed in 0usize..1000,
+            group in 1usize..6,
+        ) {
+            let p = Mat::from_fn(pts.len(), k, |i, j| pts[i][j]);
+            let q = Mat::from_fn(qs.len(), k, |i, j| qs[i][j]);
+            let brute = nearest_rows_brute(p.as_ref(), q.as_ref()).unwrap();
+            let (p_rm, q_rm) = (row_major(p.as_ref()), row_major(q.as_ref()));
+            let pr = Rows::new(&p_rm, pts.len(), k, k).unwrap();
+            let qr = Rows::new(&q_rm, qs.len(), k, k).unwrap();
+            let pc = PointClusters::from_points(p.as_ref()).unwrap();
+            let qc = PointClusters::from_points(q.as_ref()).unwrap().split(q.as_ref(), group).unwrap();
+            let hint: Vec<usize> = (0..qs.len()).map(|y| (y * 31 + seed) % pts.len()).collect();
+            let got = nearest_rows_checked(pr, qr, &pc, Some(&qc), false, Some(&hint)).unwrap();
+            prop_assert_eq!(&got, &brute);
+            let got = nearest_rows_checked(pr, qr, &pc, Some(&qc), true, Some(&brute)).unwrap();
+            prop_assert_eq!(&got, &brute);
+        }
+    }
+
+    #[test]
+    fn rejects_bad_hints() {
+        let data = [0.0, 1.0, 2.0];
+        let r = Rows::new(&data, 3, 1, 1).unwrap();
+        let pc = PointClusters::from_assignment(&[0, 0, 0], 1).unwrap();
+        for hint in [vec![0, 1], vec![0, 1, 3]] {
+            assert!(matches!(
+                nearest_rows_checked(r, r, &pc, Some(&pc), true, Some(&hint)),
+                Err(FmapError::InvalidArgument(_))
+            ));
+        }
+    }
+}

@@ -104,6 +104,8 @@ pub fn zoomout_refine(
         v1.subcols(0, k1 + options.n_iter * options.step1),
         v2.subcols(0, k2 + options.n_iter * options.step2),
     )?;
+    // Each search starts from the previous answer (same result, less work).
+    let mut prev: Option<Vec<usize>> = None;
     for _ in 0..options.n_iter {
         let p2p = p2p_from_fmap_into(
             c.as_ref(),
@@ -111,6 +113,7 @@ pub fn zoomout_refine(
             v2.subcols(0, a2),
             &mut emb,
             Some(&plan),
+            prev.as_deref(),
         )?;
         a1 += options.step1;
         a2 += options.step2;
@@ -123,6 +126,7 @@ pub fn zoomout_refine(
             &mut next,
         );
         std::mem::swap(&mut c, &mut next);
+        prev = Some(p2p);
     }
     let p2p_21 = p2p_from_fmap_into(
         c.as_ref(),
@@ -130,6 +134,7 @@ pub fn zoomout_refine(
         v2.subcols(0, a2),
         &mut emb,
         Some(&plan),
+        prev.as_deref(),
     )?;
     Ok(ZoomOutResult { fmap_12: c, p2p_21 })
 }
