@@ -1,152 +1,15 @@
-//! Exact nearest neighbours between two point sets in `R^k` (spectral embeddings, `k` up to a few
-//! hundred): a dense blocked search ([`nearest_rows`]) and a cluster-pruned one
-//! ([`nearest_rows_pruned`], much faster on embeddings of surfaces), both equal to the brute force
-//! [`nearest_rows_brute`].
-//!
-//! # Reference distance
-//! All three rank points by [`squared_distance`], `sum_i (q_i - p_i)^2` evaluated directly in `f64`
-//! in one fixed order (8 lanes, then a fixed pairwise combination), ties to the smallest index.
-//!
-//! # Dense method
-//! For a query `q` and a point `p`, `||q - p||^2 = ||q||^2 + s(p)`, `s(p) = ||p||^2 - 2 q.p`, so the
-//! nearest point minimises `s(p)`. For a tile of [`POINT_TILE`] points and [`QUERY_TILE`] queries
-//! `s` is one faer matrix product of `[P, ||p||^2]` (`POINT_TILE x (k+1)`) with `[-2 Q, 1]^T`
-//! (sequential inside a tile); tiles of queries run in parallel with rayon, each owning its output
-//! rows, so the result does not depend on the thread count.
-//!
-//! # Exactness guard
-//! The product trick loses precision by cancellation. With `u` the unit roundoff and
-//! `gamma = (k + 2) u / (1 - (k + 2) u)`, the computed `s~(p)` satisfies
-//! `|s~(p) - s(p)| <= gamma (||p||^2 + 2 ||q|| ||p||) <= gamma (||q|| + P)^2 =: B_q` for any
-//! summation order (with or without FMA), `P = max_p ||p||`. The reference distance `r~(p)` has
-//! relative error at most `gamma`. Every point with `s~(p) <= min_p s~(p) + M_q`, `M_q = 4 B_q`
-//! (which covers `2 B_q + 2 gamma (||q|| + P)^2`), is kept as a candidate and re-ranked by `r~`.
-//!
-//! **Guarantee**: the returned index for each query minimises [`squared_distance`], exactly as the
-//! brute force [`nearest_rows_brute`] does; ties go to the smallest point index. The candidate set
-//! is almost always a single point (the margin is about `k u` times the squared norms).
-//!
-//! # Cost
-//! Dense: `2 n m (k + 1)` flops in the products (`n` points, `m` queries) plus `O(n m)` comparisons
-//! (vectorised column minima) and `O(c m k)` for the `c` candidates per query; memory `O((n + m) k)`
-//! plus one `POINT_TILE x QUERY_TILE` buffer per thread. Measured on FAUST (6890 x 6890, `k = 50`,
-//! 2 cores, AVX-512 at 2.6 GHz, i.e. a peak of about 166 GFLOP/s, shared with other jobs): 0.07-0.17
-//! s, 28-71 GFLOP/s of products (17-43% of peak) depending on the load. Pruned: see
-//! [`nearest_rows_pruned`].
-//!
-//! # Why hand-written
-//! kd-trees (kiddo, sklearn's, scipy's cKDTree) degrade to near brute force for `k >= 30` and are
-//! single-query loops; blocked products run at the matrix-product speed of the machine, and no crate
-//! offers an exact product-based search with a rounding guard. The only `unsafe` calls the
-//! AVX-512F / AVX2 builds of the pruned searches' inner loops after checking the CPU supports them.
-//!
-//! # Pruned methods
-//! [`nearest_rows_pruned`] / [`nearest_rows_clustered`] group the points into clusters and skip
-//! clusters and members by the triangle inequality; [`nearest_rows_dual`] groups the queries too, so
-//! the distances of queries to all centres are replaced by those of query groups (ZoomOut and ICP
-//! use it, with both groupings made once per refinement); [`nearest_rows_clustered_rows`] is the
-//! same on row-major inputs without copies. All return exactly [`nearest_rows_brute`]'s indices.
-//! Measured (`bench/fmaps.py`, FAUST pair, 6890 x 6890, `k` = 50..100): ZoomOut 50 -> 100, i.e.
-//! 51 searches, in about 0.9-1.0 s on 2 cores, about 70% of it in the searches.
+//! The pruned exact searches: clusters of points (and groups of queries) skipped by the triangle
+//! inequality with rounding-safe bounds; the method and the guarantee are in the docs of
+//! [`nearest_rows_pruned`] and [`nearest_rows_dual`].
 
+use super::{
+    check_inputs, combine, gamma, row_major, squared_distance, squared_distance_bounded,
+    PointClusters, LANES, QUERY_TILE,
+};
 use crate::FmapError;
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, MatRef, Par};
 use rayon::prelude::*;
-
-/// Queries per tile (the unit of parallel work).
-pub const QUERY_TILE: usize = 256;
-
-/// Points per tile (rows of one matrix product).
-pub const POINT_TILE: usize = 2048;
-
-fn check_inputs(points: MatRef<'_, f64>, queries: MatRef<'_, f64>) -> Result<(), FmapError> {
-    if points.ncols() != queries.ncols() {
-        return Err(FmapError::Dimension(format!(
-            "nearest neighbours: points live in R^{} but queries in R^{}",
-            points.ncols(),
-            queries.ncols()
-        )));
-    }
-    if points.nrows() == 0 && queries.nrows() > 0 {
-        return Err(FmapError::InvalidArgument(
-            "nearest neighbours: no points to search".into(),
-        ));
-    }
-    for (name, m) in [("points", points), ("queries", queries)] {
-        for j in 0..m.ncols() {
-            for i in 0..m.nrows() {
-                if !m[(i, j)].is_finite() {
-                    return Err(FmapError::InvalidArgument(format!(
-                        "nearest neighbours: {name}[{i}, {j}] = {} is not finite",
-                        m[(i, j)]
-                    )));
-                }
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Rows of `m` as a contiguous row-major array (`nrows * ncols`).
-pub(crate) fn row_major(m: MatRef<'_, f64>) -> Vec<f64> {
-    let (r, c) = (m.nrows(), m.ncols());
-    let mut out = vec![0.0; r * c];
-    for j in 0..c {
-        let col = m.col(j);
-        for i in 0..r {
-            out[i * c + j] = col[i];
-        }
-    }
-    out
-}
-
-/// Lanes of [`squared_distance`].
-const LANES: usize = 8;
-
-/// `sum_i (a_i - b_i)^2`, the reference distance of this module, evaluated in a fixed order: entry
-/// `i` goes to lane `i mod 8` within the leading multiple of 8, lanes are summed pairwise
-/// (`((l0 + l4) + (l2 + l6)) + ((l1 + l5) + (l3 + l7))`), then the remaining entries are added in
-/// index order. Relative error at most `gamma_k`; the same value whatever the caller.
-#[inline]
-pub fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
-    squared_distance_bounded(a, b, f64::INFINITY)
-}
-
-#[inline]
-fn combine(l: &[f64; LANES]) -> f64 {
-    ((l[0] + l[4]) + (l[2] + l[6])) + ((l[1] + l[5]) + (l[3] + l[7]))
-}
-
-/// [`squared_distance`], or an early partial value `> limit` (never smaller than a value that
-/// would exceed it: every partial sum is a lower bound of the final one, as all terms are
-/// non-negative and rounding is monotone).
-#[inline(always)]
-fn squared_distance_bounded(a: &[f64], b: &[f64], limit: f64) -> f64 {
-    let n = a.len().min(b.len());
-    let (a, b) = (&a[..n], &b[..n]);
-    let mut l = [0.0f64; LANES];
-    let mut count = 0usize;
-    let (ca, cb) = (a.chunks_exact(LANES), b.chunks_exact(LANES));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    let n_chunks = n / LANES;
-    for (x, y) in ca.zip(cb) {
-        for t in 0..LANES {
-            let d = x[t] - y[t];
-            l[t] += d * d;
-        }
-        count += 1;
-        if count.is_multiple_of(4) && count < n_chunks && combine(&l) > limit {
-            return combine(&l);
-        }
-    }
-    let mut s = combine(&l);
-    for (x, y) in ra.iter().zip(rb) {
-        let d = x - y;
-        s += d * d;
-    }
-    s
-}
 
 /// The rounding safety factor `4 gamma` of the bounds of [`nearest_rows_clustered`].
 #[inline(always)]
@@ -273,185 +136,8 @@ fn centre_bounds_impl(dot: &[f64], c_norm: &[f64], qn2: f64, gamma: f64, lb: &mu
     }
 }
 
-/// Reference brute force: for each row `y` of `queries` (`m x k`), the index of the row of
-/// `points` (`n x k`) minimising [`squared_distance`], ties to the smallest index. Cost `3 n m k`
-/// flops, sequential.
-///
-/// # Errors
-/// [`FmapError::Dimension`] if the column counts differ; [`FmapError::InvalidArgument`] if
-/// `points` is empty while `queries` is not, or a value is not finite.
-pub fn nearest_rows_brute(
-    points: MatRef<'_, f64>,
-    queries: MatRef<'_, f64>,
-) -> Result<Vec<usize>, FmapError> {
-    check_inputs(points, queries)?;
-    let k = points.ncols();
-    let p = row_major(points);
-    let q = row_major(queries);
-    Ok((0..queries.nrows())
-        .map(|y| {
-            let qy = &q[y * k..(y + 1) * k];
-            let mut best = (f64::INFINITY, 0usize);
-            for x in 0..points.nrows() {
-                let d = squared_distance(qy, &p[x * k..(x + 1) * k]);
-                if d < best.0 {
-                    best = (d, x);
-                }
-            }
-            best.1
-        })
-        .collect())
-}
-
-fn gamma(k: usize) -> f64 {
-    let ku = (k as f64 + 2.0) * (f64::EPSILON / 2.0);
-    ku / (1.0 - ku)
-}
-
-/// Exact nearest neighbours by dense blocked products: for each row `y` of `queries` (`m x k`),
-/// the index `x` of the row of `points` (`n x k`) minimising [`squared_distance`] (the module's
-/// guarantee: the same answer as [`nearest_rows_brute`]), ties to the smallest index. Returns `m`
-/// indices. Cost `2 n m (k + 1)` flops in products of `[P, ||p||^2]` (`n x (k+1)`) with
-/// `[-2 Q, 1]^T`, parallel over tiles of [`QUERY_TILE`] queries; deterministic for any thread
-/// count. Predictable for any data; for spectral embeddings of surfaces
-/// [`nearest_rows_pruned`] is usually much faster.
-///
-/// # Errors
-/// [`FmapError::Dimension`] if the column counts differ; [`FmapError::InvalidArgument`] if
-/// `points` is empty while `queries` is not, or a value is not finite.
-pub fn nearest_rows(
-    points: MatRef<'_, f64>,
-    queries: MatRef<'_, f64>,
-) -> Result<Vec<usize>, FmapError> {
-    check_inputs(points, queries)?;
-    let (n, m, k) = (points.nrows(), queries.nrows(), points.ncols());
-    if m == 0 {
-        return Ok(Vec::new());
-    }
-    if k == 0 {
-        // Every point is at distance 0 of every query: the smallest index wins.
-        return Ok(vec![0; m]);
-    }
-    if n > u32::MAX as usize {
-        return Err(FmapError::InvalidArgument(format!(
-            "nearest neighbours: {n} points exceed the supported 2^32 - 1"
-        )));
-    }
-    let p_rm = row_major(points);
-    let q_rm = row_major(queries);
-    let p_norm2: Vec<f64> = p_rm
-        .chunks_exact(k)
-        .map(|r| r.iter().map(|v| v * v).sum())
-        .collect();
-    let p_max = p_norm2.iter().fold(0.0f64, |a, &b| a.max(b)).sqrt();
-    let gamma = gamma(k);
-    // Augmented copies: [P, ||p||^2] and [-2 Q, 1], so one product gives s(p) = ||p||^2 - 2 q.p.
-    let points_aug = Mat::from_fn(
-        n,
-        k + 1,
-        |i, j| if j < k { points[(i, j)] } else { p_norm2[i] },
-    );
-    let queries_aug = Mat::from_fn(
-        m,
-        k + 1,
-        |i, j| if j < k { -2.0 * queries[(i, j)] } else { 1.0 },
-    );
-
-    let mut out = vec![0usize; m];
-    out.par_chunks_mut(QUERY_TILE)
-        .enumerate()
-        .for_each(|(t, out_tile)| {
-            let q0 = t * QUERY_TILE;
-            let nq = out_tile.len();
-            let q_tile = queries_aug.as_ref().subrows(q0, nq);
-            let margin: Vec<f64> = (0..nq)
-                .map(|j| {
-                    let qnorm: f64 = q_rm[(q0 + j) * k..(q0 + j + 1) * k]
-                        .iter()
-                        .map(|v| v * v)
-                        .sum::<f64>()
-                        .sqrt();
-                    4.0 * gamma * (qnorm + p_max) * (qnorm + p_max)
-                })
-                .collect();
-            let mut best = vec![f64::INFINITY; nq];
-            let mut cands: Vec<Vec<(f64, u32)>> = vec![Vec::new(); nq];
-            let mut g = Mat::<f64>::zeros(POINT_TILE.min(n), nq);
-            let mut p0 = 0;
-            while p0 < n {
-                let np = POINT_TILE.min(n - p0);
-                matmul(
-                    g.as_mut().subrows_mut(0, np),
-                    Accum::Replace,
-                    points_aug.as_ref().subrows(p0, np),
-                    q_tile.transpose(),
-                    1.0,
-                    Par::Seq,
-                );
-                for j in 0..nq {
-                    let col = &g.col_as_slice(j)[..np];
-                    // Pass 1 (vectorisable): the column minimum.
-                    let mut lanes = [f64::INFINITY; LANES];
-                    let chunks = col.chunks_exact(LANES);
-                    let rest = chunks.remainder();
-                    for c in chunks {
-                        for l in 0..LANES {
-                            lanes[l] = if c[l] < lanes[l] { c[l] } else { lanes[l] };
-                        }
-                    }
-                    let mut cmin = lanes.iter().fold(f64::INFINITY, |a, &b| a.min(b));
-                    for &v in rest {
-                        cmin = cmin.min(v);
-                    }
-                    let mg = margin[j];
-                    if cmin > best[j] + mg {
-                        continue;
-                    }
-                    // Pass 2 (rare): collect the candidates of this tile.
-                    let b = best[j].min(cmin);
-                    best[j] = b;
-                    let cj = &mut cands[j];
-                    cj.retain(|&(v, _)| v <= b + mg);
-                    for (i, &v) in col.iter().enumerate() {
-                        if v <= b + mg {
-                            cj.push((v, (p0 + i) as u32));
-                        }
-                    }
-                }
-                p0 += np;
-            }
-            for j in 0..nq {
-                let qy = &q_rm[(q0 + j) * k..(q0 + j + 1) * k];
-                let limit = best[j] + margin[j];
-                let mut win = (f64::INFINITY, usize::MAX);
-                for &(v, x) in &cands[j] {
-                    if v <= limit {
-                        let x = x as usize;
-                        let d = squared_distance(qy, &p_rm[x * k..(x + 1) * k]);
-                        if d < win.0 || (d == win.0 && x < win.1) {
-                            win = (d, x);
-                        }
-                    }
-                }
-                out_tile[j] = win.1;
-            }
-        });
-    Ok(out)
-}
-
-/// Target number of points per cluster of [`nearest_rows_pruned`].
-pub const CLUSTER_SIZE: usize = 24;
-
-/// Rounds of Lloyd's algorithm in [`PointClusters::from_points`] (tighter clusters prune better:
-/// on FAUST two rounds halve the points a query visits).
-pub const LLOYD_ROUNDS: usize = 2;
-
-/// Largest query group of the groupings that ZoomOut and ICP pass to [`nearest_rows_dual`]
-/// ([`PointClusters::split`] of the target's clusters).
-pub const QUERY_GROUP: usize = 8;
-
 /// Exact nearest neighbours with cluster pruning, for point sets of low intrinsic dimension (the
-/// spectral embeddings of a surface): same output and guarantee as [`nearest_rows`].
+/// spectral embeddings of a surface): same output and guarantee as [`nearest_rows`](super::nearest_rows).
 ///
 /// Method: the points are grouped by [`PointClusters::from_points`] (`c = max(1, n /
 /// CLUSTER_SIZE)` clusters, Lloyd-refined); a cluster's centre is its members' mean and its radius
@@ -470,10 +156,10 @@ pub const QUERY_GROUP: usize = 8;
 ///
 /// Cost: `2 n c k + 2 m c k` flops of products, plus `3 k` flops per visited point; when the
 /// queries lie near the point set (a decent map), a few percent of the points are visited, when
-/// they do not, up to all of them (then about 1.5 times slower than [`nearest_rows`]).
+/// they do not, up to all of them (then about 1.5 times slower than [`nearest_rows`](super::nearest_rows)).
 ///
 /// # Errors
-/// As [`nearest_rows`].
+/// As [`nearest_rows`](super::nearest_rows).
 pub fn nearest_rows_pruned(
     points: MatRef<'_, f64>,
     queries: MatRef<'_, f64>,
@@ -490,189 +176,12 @@ pub fn nearest_rows_pruned(
     nearest_rows_clustered(points, queries, &clusters)
 }
 
-/// A grouping of the `n` rows of a point set into clusters, for [`nearest_rows_clustered`]. Any
-/// grouping gives exact answers; groups of nearby points give fast ones.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct PointClusters {
-    /// Cluster `c` holds the points `order[start[c]..start[c + 1]]` (ascending inside a cluster).
-    start: Vec<usize>,
-    order: Vec<usize>,
-}
-
-impl PointClusters {
-    /// Groups the rows of `points` (`n x k`) around `max(1, n / CLUSTER_SIZE)` centres: the points
-    /// at evenly spaced indices, then [`LLOYD_ROUNDS`] rounds of Lloyd's algorithm (each point
-    /// joins its nearest centre by [`nearest_rows`], each centre moves to its members' mean; a
-    /// centre left without members stays). Cost `2 (LLOYD_ROUNDS + 1) n^2 k / CLUSTER_SIZE` flops.
-    /// Deterministic.
-    ///
-    /// # Errors
-    /// [`FmapError::InvalidArgument`] if `points` is empty or has a non-finite value.
-    pub fn from_points(points: MatRef<'_, f64>) -> Result<PointClusters, FmapError> {
-        let (n, k) = (points.nrows(), points.ncols());
-        if n == 0 {
-            return Err(FmapError::InvalidArgument(
-                "clusters of an empty point set".into(),
-            ));
-        }
-        let n_c = (n / CLUSTER_SIZE).max(1);
-        let mut centres = Mat::from_fn(n_c, k, |c, j| points[(c * n / n_c, j)]);
-        let mut assign = nearest_rows(centres.as_ref(), points)?;
-        for _ in 0..LLOYD_ROUNDS {
-            let mut count = vec![0usize; n_c];
-            let mut sum = Mat::<f64>::zeros(n_c, k);
-            for (x, &a) in assign.iter().enumerate() {
-                count[a] += 1;
-                for j in 0..k {
-                    sum[(a, j)] += points[(x, j)];
-                }
-            }
-            for (c, &m) in count.iter().enumerate() {
-                if m > 0 {
-                    for j in 0..k {
-                        centres[(c, j)] = sum[(c, j)] / m as f64;
-                    }
-                }
-            }
-            assign = nearest_rows(centres.as_ref(), points)?;
-        }
-        PointClusters::from_assignment(&assign, n_c)
-    }
-
-    /// Splits every cluster into groups of at most `max_size` points by recursive bisection in the
-    /// rows of `points` (`n x k`, the grouped points): a set larger than `max_size` is split
-    /// between its member `a` farthest from its mean and the member `b` farthest from `a`, each
-    /// point joining the closer of the two (ties to `a`; halves by index if all points
-    /// coincide). Cost `O(n k log(CLUSTER_SIZE))`. Deterministic.
-    ///
-    /// # Errors
-    /// [`FmapError::Dimension`] if `points` does not have one row per grouped point;
-    /// [`FmapError::InvalidArgument`] if `max_size` is 0.
-    pub fn split(
-        &self,
-        points: MatRef<'_, f64>,
-        max_size: usize,
-    ) -> Result<PointClusters, FmapError> {
-        if points.nrows() != self.n_points() {
-            return Err(FmapError::Dimension(format!(
-                "splitting a grouping of {} points with {} rows",
-                self.n_points(),
-                points.nrows()
-            )));
-        }
-        if max_size == 0 {
-            return Err(FmapError::InvalidArgument(
-                "groups of at most 0 points".into(),
-            ));
-        }
-        let rows = row_major(points);
-        let k = points.ncols();
-        let row = |x: usize| &rows[x * k..(x + 1) * k];
-        let mut assign = vec![0usize; self.n_points()];
-        let mut n_groups = 0;
-        let mut stack: Vec<Vec<usize>> = Vec::new();
-        for c in 0..self.start.len() - 1 {
-            stack.push(self.order[self.start[c]..self.start[c + 1]].to_vec());
-            while let Some(set) = stack.pop() {
-                if set.is_empty() {
-                    continue;
-                }
-                if set.len() <= max_size {
-                    for &x in &set {
-                        assign[x] = n_groups;
-                    }
-                    n_groups += 1;
-                    continue;
-                }
-                let mut mean = vec![0.0; k];
-                for &x in &set {
-                    for (m, &v) in mean.iter_mut().zip(row(x)) {
-                        *m += v;
-                    }
-                }
-                for m in &mut mean {
-                    *m /= set.len() as f64;
-                }
-                let farthest = |from: &[f64]| {
-                    let mut best = (f64::NEG_INFINITY, usize::MAX);
-                    for &x in &set {
-                        let d = squared_distance(row(x), from);
-                        if d > best.0 || (d == best.0 && x < best.1) {
-                            best = (d, x);
-                        }
-                    }
-                    best.1
-                };
-                let a = farthest(&mean);
-                let b = farthest(row(a));
-                let (mut near_a, mut near_b): (Vec<usize>, Vec<usize>) =
-                    set.iter().partition(|&&x| {
-                        squared_distance(row(x), row(a)) <= squared_distance(row(x), row(b))
-                    });
-                if near_a.is_empty() || near_b.is_empty() {
-                    near_a = set[..set.len() / 2].to_vec();
-                    near_b = set[set.len() / 2..].to_vec();
-                }
-                stack.push(near_b);
-                stack.push(near_a);
-            }
-        }
-        PointClusters::from_assignment(&assign, n_groups.max(1))
-    }
-
-    /// The grouping where point `x` belongs to cluster `assign[x]` (any grouping is valid). Cost
-    /// `O(n + n_c)`.
-    ///
-    /// # Errors
-    /// [`FmapError::InvalidArgument`] if `n_c` is 0 or an entry of `assign` is not below `n_c`.
-    pub fn from_assignment(assign: &[usize], n_c: usize) -> Result<PointClusters, FmapError> {
-        if n_c == 0 {
-            return Err(FmapError::InvalidArgument(
-                "a grouping needs at least one cluster".into(),
-            ));
-        }
-        if let Some((x, &a)) = assign.iter().enumerate().find(|(_, &a)| a >= n_c) {
-            return Err(FmapError::InvalidArgument(format!(
-                "point {x} is assigned to cluster {a} of {n_c}"
-            )));
-        }
-        // Counting sort of the points by cluster (ascending index inside a cluster).
-        let mut start = vec![0usize; n_c + 1];
-        for &a in assign {
-            start[a + 1] += 1;
-        }
-        for c in 0..n_c {
-            start[c + 1] += start[c];
-        }
-        let mut fill = start.clone();
-        let mut order = vec![0usize; assign.len()];
-        for (x, &a) in assign.iter().enumerate() {
-            order[fill[a]] = x;
-            fill[a] += 1;
-        }
-        Ok(PointClusters { start, order })
-    }
-
-    /// Number of points grouped.
-    pub fn n_points(&self) -> usize {
-        self.order.len()
-    }
-
-    /// The members of each group (ascending indices inside a group, empty groups included).
-    pub fn groups(&self) -> Vec<Vec<usize>> {
-        self.start
-            .windows(2)
-            .map(|w| self.order[w[0]..w[1]].to_vec())
-            .collect()
-    }
-}
-
 /// [`nearest_rows_pruned`] with a given grouping of the points (e.g. computed once from one
 /// embedding and reused while the embedding changes smoothly, as in ZoomOut): centres are the
 /// member means of the current `points`, radii their largest member distance; same guarantee.
 ///
 /// # Errors
-/// As [`nearest_rows`]; [`FmapError::Dimension`] if `clusters` groups a different number of points.
+/// As [`nearest_rows`](super::nearest_rows); [`FmapError::Dimension`] if `clusters` groups a different number of points.
 pub fn nearest_rows_clustered(
     points: MatRef<'_, f64>,
     queries: MatRef<'_, f64>,
@@ -690,7 +199,7 @@ pub fn nearest_rows_clustered(
 /// at distance `delta = ||q - c_Q||` of it, has `||q - c|| >= D(c_Q, c) - delta` for every point
 /// cluster `c` (triangle inequality); so once `best` is known, no member of cluster `c` is
 /// closer if `D(c_Q, c) - r_c > s + delta` with `s = sqrt(best / (1 - gamma))`. The
-/// clusters are put in increasing order of `D(c_Q, c) - r_c` (lazily, [`LIST_CHUNK`] at a time), and
+/// clusters are put in increasing order of `D(c_Q, c) - r_c` (lazily, 32 at a time), and
 /// every query of the group visits them in that order (each first tested with the exact distance
 /// to its centre) until the bound certifies the rest. Every rounding is covered as in
 /// [`nearest_rows_clustered`]. Deterministic for any thread count.
@@ -1421,6 +930,7 @@ simd_dispatch!(run_dual_tile, run_dual_tile_avx512, run_dual_tile_avx2,
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::nearest::nearest_rows_brute;
     use proptest::prelude::*;
 
     proptest! {
