@@ -13,6 +13,7 @@ use std::time::Instant;
 use tofu_fmaps::convert::p2p_21_from_fmap_12;
 use tofu_fmaps::descriptors::{matching_descriptors, DescriptorOptions};
 use tofu_fmaps::icp::{icp_refine, IcpOptions};
+use tofu_fmaps::residual::descriptor_residual;
 use tofu_fmaps::solve::{fmap_12_from_descriptors, Descriptors, SolveOptions};
 use tofu_fmaps::zoomout::{zoomout_refine, ZoomOutOptions};
 use tofu_geometry::eigen::{laplace_beltrami_basis, EigenOptions, Eigenbasis};
@@ -223,6 +224,11 @@ pub struct Topo {
     options: RefineOptions,
     data_weight: f64,
     then_zoomout: bool,
+    /// `pick=1`: also compute the map without the energy from the same start (`proj`'s rounds for
+    /// `topo`, plain ZoomOut from the initial map for `topo+zoomout`) and keep, of the two, the one
+    /// whose point map preserves the descriptors better ([`descriptor_residual`]): a guard against
+    /// the energy flipping a map onto its mirror image, which it cannot tell from the right one.
+    pick: bool,
 }
 
 impl Topo {
@@ -245,6 +251,7 @@ impl Topo {
             options: RefineOptions::default(),
             data_weight: 0.0,
             then_zoomout,
+            pick: false,
         };
         for kv in parts {
             let (key, value) = kv.split_once('=').ok_or_else(|| {
@@ -258,6 +265,13 @@ impl Topo {
             };
             match key {
                 "seed" => t.options.seed = value.parse().map_err(|_| bad("not an integer"))?,
+                "pick" => {
+                    t.pick = match value {
+                        "0" => false,
+                        "1" => true,
+                        _ => return Err(bad("0 or 1")),
+                    }
+                }
                 "rounds" => t.rounds = int()?,
                 "regions" => t.regions = int()?,
                 "iters" => t.options.iterations = int()?,
@@ -307,7 +321,8 @@ impl Topo {
                 _ => {
                     return Err(CliError::new(format!(
                         "method '{spec}': unknown setting '{key}' (known: seed, rounds, regions, \
-                         iters, data, lap, prox, cw, energy, carrier, sampling, conversion)"
+                         iters, data, lap, prox, cw, energy, carrier, sampling, conversion, \
+                         pick)"
                     )))
                 }
             }
@@ -363,18 +378,43 @@ impl Method for Topo {
             self.regions,
             &options,
         )?;
+        let (d1, d2) = (pair.descriptors.d1.as_ref(), pair.descriptors.d2.as_ref());
+        let residual = |p2p: &[usize]| descriptor_residual(p2p, d1, d2, &s2.basis.mass);
         if !self.then_zoomout {
+            if self.pick && options.iterations > 0 {
+                // The ablation from the same start: the same rounds without the energy.
+                let mut ablation = options.clone();
+                ablation.iterations = 0;
+                let p = refine_74(
+                    &rp,
+                    pair.init_fmap_12.as_ref(),
+                    self.rounds,
+                    self.regions,
+                    &ablation,
+                )?;
+                if residual(&p.p2p_21)? < residual(&r.p2p_21)? {
+                    return Ok(MapOutput {
+                        fmap_12: p.fmap_12,
+                        p2p_21: p.p2p_21,
+                    });
+                }
+            }
             return Ok(MapOutput {
                 fmap_12: r.fmap_12,
                 p2p_21: r.p2p_21,
             });
         }
-        let z = zoomout_refine(
-            r.fmap_12.as_ref(),
-            &s1.basis,
-            &s2.basis,
-            &ZoomOutOptions::from_to(k1, pair.options.zoomout_to),
-        )?;
+        let zoom = ZoomOutOptions::from_to(k1, pair.options.zoomout_to);
+        let z = zoomout_refine(r.fmap_12.as_ref(), &s1.basis, &s2.basis, &zoom)?;
+        if self.pick {
+            let plain = zoomout_refine(pair.init_fmap_12.as_ref(), &s1.basis, &s2.basis, &zoom)?;
+            if residual(&plain.p2p_21)? < residual(&z.p2p_21)? {
+                return Ok(MapOutput {
+                    fmap_12: plain.fmap_12,
+                    p2p_21: plain.p2p_21,
+                });
+            }
+        }
         Ok(MapOutput {
             fmap_12: z.fmap_12,
             p2p_21: z.p2p_21,
@@ -390,7 +430,8 @@ impl Method for Topo {
 /// `topo:seed=2:rounds=10:regions=5:iters=12:energy=cont:carrier=both:sampling=fps:conversion=adjoint`,
 /// and the weights of extra terms of the round's energy ([`RefineOptions`]): `data=W` (descriptor
 /// preservation), `lap=W` (Laplacian commutativity), `prox=W` (proximity to the round's start),
-/// `cw=W` (the continuity energy itself, default 1).
+/// `cw=W` (the continuity energy itself, default 1); `pick=1` keeps, of the refined map and the
+/// map without the energy from the same start, the one that preserves the descriptors better.
 pub fn method_by_name(name: &str) -> Result<Box<dyn Method>, CliError> {
     match name {
         "init" => Ok(Box::new(Init)),
