@@ -14,8 +14,8 @@
 //! `C` is orthonormal, and the better-posed one when `k2 > k1`).
 
 use crate::nearest::{
-    nearest_rows, nearest_rows_checked, nearest_rows_pruned, row_major, PointClusters, Rows,
-    QUERY_GROUP,
+    nearest_rows, nearest_rows_checked, nearest_rows_dual, nearest_rows_pruned, row_major,
+    row_major_into, PointClusters, Rows, QUERY_GROUP,
 };
 use crate::FmapError;
 use faer::linalg::matmul::matmul;
@@ -215,7 +215,7 @@ pub(crate) fn p2p_from_fmap_into(
             // The search reads the embedding row by row.
             let rows = &mut scratch.rows;
             rows.resize(n1 * k2, 0.0);
-            transpose_into(emb.as_ref(), rows);
+            row_major_into(emb.as_ref(), rows);
             nearest_rows_checked(
                 Rows::new(rows, n1, k2, k2)?,
                 Rows::new(phi2_rows, phi2.nrows(), k2, *stride)?,
@@ -270,33 +270,25 @@ fn product_in_blocks(
     go(dst, lhs, rhs, by_rows, 2)
 }
 
-/// `m` (`n x k`) stored row by row into `out` (`n k` values), by blocks of rows that stay in cache.
-fn transpose_into(m: MatRef<'_, f64>, out: &mut [f64]) {
-    const BLOCK: usize = 64;
-    let k = m.ncols();
-    out.par_chunks_mut(BLOCK * k.max(1))
-        .enumerate()
-        .for_each(|(b, block)| {
-            let i0 = b * BLOCK;
-            for j in 0..k {
-                let col = m.col(j);
-                for (t, row) in block.chunks_exact_mut(k).enumerate() {
-                    row[j] = col[i0 + t];
-                }
-            }
-        });
-}
-
 /// Point sets of at least this many rows are searched with [`nearest_rows_pruned`] (spectral
 /// embeddings of surfaces prune well), smaller ones with the dense [`nearest_rows`]; both return the
 /// same indices.
 pub const PRUNE_MIN_POINTS: usize = 2048;
 
+/// Point sets of at least this many rows are searched with the queries grouped too
+/// ([`nearest_rows_dual`], with super-clusters): the cost per query then stops growing with the
+/// number of points.
+pub const DUAL_MIN_POINTS: usize = 24 * 1024;
+
 fn nearest_spectral(
     points: MatRef<'_, f64>,
     queries: MatRef<'_, f64>,
 ) -> Result<Vec<usize>, FmapError> {
-    if points.nrows() >= PRUNE_MIN_POINTS {
+    if points.nrows() >= DUAL_MIN_POINTS && queries.nrows() > 0 {
+        let pc = PointClusters::from_points(points)?;
+        let qc = PointClusters::from_points(queries)?.split(queries, QUERY_GROUP)?;
+        nearest_rows_dual(points, queries, &pc, &qc)
+    } else if points.nrows() >= PRUNE_MIN_POINTS {
         nearest_rows_pruned(points, queries)
     } else {
         nearest_rows(points, queries)

@@ -1,7 +1,7 @@
 //! Groupings of the rows of a point set ([`PointClusters`]) for the pruned searches: Lloyd-refined
 //! clusters and their bisection into small groups.
 
-use super::{nearest_rows, row_major, squared_distance};
+use super::{nearest_rows, nearest_rows_pruned, row_major, squared_distance};
 use crate::FmapError;
 use faer::{Mat, MatRef};
 
@@ -15,6 +15,23 @@ pub const LLOYD_ROUNDS: usize = 2;
 /// Largest query group of the groupings that ZoomOut and ICP pass to [`nearest_rows_dual`](super::nearest_rows_dual)
 /// ([`PointClusters::split`] of the target's clusters).
 pub const QUERY_GROUP: usize = 8;
+
+/// Centres from which [`PointClusters::from_points`] assigns points with the pruned search (itself
+/// clustering the centres) instead of the dense one: the assignment then costs about `n log n`
+/// instead of `n^2 / CLUSTER_SIZE` distance evaluations.
+const PRUNED_ASSIGNMENT: usize = 1024;
+
+/// The nearest centre of every point (exact, ties to the smallest index).
+fn assign_to_centres(
+    centres: MatRef<'_, f64>,
+    points: MatRef<'_, f64>,
+) -> Result<Vec<usize>, FmapError> {
+    if centres.nrows() >= PRUNED_ASSIGNMENT {
+        nearest_rows_pruned(centres, points)
+    } else {
+        nearest_rows(centres, points)
+    }
+}
 
 /// A grouping of the `n` rows of a point set into clusters, for [`nearest_rows_clustered`](super::nearest_rows_clustered). Any
 /// grouping gives exact answers; groups of nearby points give fast ones.
@@ -43,7 +60,7 @@ impl PointClusters {
         }
         let n_c = (n / CLUSTER_SIZE).max(1);
         let mut centres = Mat::from_fn(n_c, k, |c, j| points[(c * n / n_c, j)]);
-        let mut assign = nearest_rows(centres.as_ref(), points)?;
+        let mut assign = assign_to_centres(centres.as_ref(), points)?;
         for _ in 0..LLOYD_ROUNDS {
             let mut count = vec![0usize; n_c];
             let mut sum = Mat::<f64>::zeros(n_c, k);
@@ -60,7 +77,7 @@ impl PointClusters {
                     }
                 }
             }
-            assign = nearest_rows(centres.as_ref(), points)?;
+            assign = assign_to_centres(centres.as_ref(), points)?;
         }
         PointClusters::from_assignment(&assign, n_c)
     }

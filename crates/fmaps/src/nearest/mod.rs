@@ -100,15 +100,30 @@ fn check_inputs(points: MatRef<'_, f64>, queries: MatRef<'_, f64>) -> Result<(),
 
 /// Rows of `m` as a contiguous row-major array (`nrows * ncols`).
 pub(crate) fn row_major(m: MatRef<'_, f64>) -> Vec<f64> {
-    let (r, c) = (m.nrows(), m.ncols());
-    let mut out = vec![0.0; r * c];
-    for j in 0..c {
-        let col = m.col(j);
-        for i in 0..r {
-            out[i * c + j] = col[i];
-        }
-    }
+    let mut out = vec![0.0; m.nrows() * m.ncols()];
+    row_major_into(m, &mut out);
     out
+}
+
+/// `m` (`n x k`) stored row by row into `out` (`n k` values), by blocks of rows that stay in cache,
+/// in parallel (each block written by one task).
+pub(crate) fn row_major_into(m: MatRef<'_, f64>, out: &mut [f64]) {
+    const BLOCK: usize = 64;
+    let k = m.ncols();
+    if k == 0 {
+        return;
+    }
+    out.par_chunks_mut(BLOCK * k)
+        .enumerate()
+        .for_each(|(b, block)| {
+            let i0 = b * BLOCK;
+            for j in 0..k {
+                let col = m.col(j);
+                for (t, row) in block.chunks_exact_mut(k).enumerate() {
+                    row[j] = col[i0 + t];
+                }
+            }
+        });
 }
 
 /// Lanes of [`squared_distance`].

@@ -315,6 +315,65 @@ struct Layout {
     radius: Vec<f64>,
     /// Slot of each point.
     slot_of: Vec<usize>,
+    /// Clusters of the cluster centres, for many clusters (see [`Supers`]).
+    supers: Option<Supers>,
+}
+
+/// Clusters of the cluster centres ("super-clusters"), used by [`nearest_rows_dual`]'s search when
+/// there are at least [`SUPER_MIN`] clusters, so that a query group does not bound its distance to
+/// every cluster: super-cluster `S` (centre the mean of its clusters' centres) has radius
+/// `R_S >= max_c (D(S, c) + r_c)` over its clusters, so `D(q, c) - r_c >= D(q, S) - R_S` for all of
+/// them.
+struct Supers {
+    groups: PointClusters,
+    /// Centres, `n_s x k`.
+    centres: Mat<f64>,
+    norms: Vec<f64>,
+    radius: Vec<f64>,
+}
+
+/// Clusters from which the dual search groups them into [`Supers`].
+const SUPER_MIN: usize = 1024;
+
+impl Supers {
+    fn new(centres: &[f64], radius: &[f64], k: usize, gamma: f64) -> Result<Supers, FmapError> {
+        let n_c = radius.len();
+        let hi = safety(gamma).1;
+        let cm = Mat::from_fn(n_c, k, |c, j| centres[c * k + j]);
+        let groups = PointClusters::from_points(cm.as_ref())?;
+        let n_s = groups.start.len() - 1;
+        let mut sc = Mat::<f64>::zeros(n_s, k);
+        let mut sr = vec![0.0; n_s];
+        for s in 0..n_s {
+            let members = &groups.order[groups.start[s]..groups.start[s + 1]];
+            for &c in members {
+                for j in 0..k {
+                    sc[(s, j)] += centres[c * k + j];
+                }
+            }
+            let cnt = members.len().max(1) as f64;
+            let row: Vec<f64> = (0..k).map(|j| sc[(s, j)] / cnt).collect();
+            for j in 0..k {
+                sc[(s, j)] = row[j];
+            }
+            sr[s] = members
+                .iter()
+                .map(|&c| {
+                    let d = squared_distance(&centres[c * k..(c + 1) * k], &row).sqrt();
+                    (d * hi + radius[c] * hi) * hi
+                })
+                .fold(0.0f64, f64::max);
+        }
+        let norms = (0..n_s)
+            .map(|s| (0..k).map(|j| sc[(s, j)] * sc[(s, j)]).sum::<f64>().sqrt())
+            .collect();
+        Ok(Supers {
+            groups,
+            centres: sc,
+            norms,
+            radius: sr,
+        })
+    }
 }
 
 impl Layout {
@@ -381,6 +440,7 @@ impl Layout {
             slot_of[x] = t;
         }
         Layout {
+            supers: None,
             slot_of,
             k,
             start: start.clone(),
@@ -605,8 +665,11 @@ fn search_rows(
     if k == 0 {
         return Ok(vec![0; m]);
     }
-    let layout = Layout::new(points, clusters);
+    let mut layout = Layout::new(points, clusters);
     let gamma = gamma(k);
+    if query_clusters.is_some() && layout.n_clusters() >= SUPER_MIN {
+        layout.supers = Some(Supers::new(&layout.centres, &layout.radius, k, gamma)?);
+    }
     let mut out = vec![0usize; m];
     match query_clusters {
         None => search_all(&layout, queries, gamma, &mut out),
@@ -723,9 +786,28 @@ fn search_dual(
     hint: Option<&[usize]>,
     out: &mut [usize],
 ) {
-    let (k, n_c) = (layout.k, layout.n_clusters());
-    let centres = layout.centre_matrix();
+    let k = layout.k;
     let c_norm = layout.centre_norms();
+    // The group centres are compared with the cluster centres, or with the super-clusters' when
+    // there are many clusters.
+    let centres = match &layout.supers {
+        Some(sup) => sup.centres.clone(),
+        None => layout.centre_matrix(),
+    };
+    let norms: &[f64] = match &layout.supers {
+        Some(sup) => &sup.norms,
+        None => &c_norm,
+    };
+    let scale = {
+        let top = |v: &[f64]| v.iter().copied().fold(0.0f64, f64::max);
+        let (mut nrm, mut rad) = (top(&c_norm), top(&layout.radius));
+        if let Some(sup) = &layout.supers {
+            nrm = nrm.max(top(&sup.norms));
+            rad = rad.max(top(&sup.radius));
+        }
+        (nrm, rad)
+    };
+    let n_c = centres.nrows();
     let n_g = groups.start.len() - 1;
     let answers: Vec<Vec<(usize, usize)>> = (0..n_g.div_ceil(GROUP_TILE))
         .into_par_iter()
@@ -759,7 +841,8 @@ fn search_dual(
                 layout,
                 queries,
                 groups,
-                c_norm: &c_norm,
+                c_norm: norms,
+                scale,
                 gc: &gc,
                 dots: &dots,
                 g0,
@@ -781,10 +864,14 @@ struct DualTile<'a> {
     layout: &'a Layout,
     queries: Rows<'a>,
     groups: &'a PointClusters,
+    /// Norms of the centres the group centres are compared with (clusters' or super-clusters').
     c_norm: &'a [f64],
+    /// Largest centre norm and largest radius (clusters' and super-clusters'), for the rounding
+    /// slack of the keys.
+    scale: (f64, f64),
     /// Group centres (`ng x k`).
     gc: &'a Mat<f64>,
-    /// Products of the point centres with the group centres (`n_c x ng`).
+    /// Products of the compared centres with the group centres (`n_c x ng` or `n_s x ng`).
     dots: &'a Mat<f64>,
     g0: usize,
     gamma: f64,
@@ -799,7 +886,7 @@ impl DualTile<'_> {
         let (lo, hi) = safety(gamma);
         let radius = &layout.radius;
         let cmp = |x: &(f64, usize), y: &(f64, usize)| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1));
-        let mut lb = vec![0.0f64; n_c];
+        let mut lb = vec![0.0f64; self.c_norm.len()];
         let mut list: Vec<(f64, usize)> = Vec::with_capacity(n_c);
         let mut starts: Vec<(f64, f64, usize)> = Vec::new();
         let mut centre = vec![0.0; k];
@@ -809,27 +896,50 @@ impl DualTile<'_> {
             }
             let cn2: f64 = centre.iter().map(|v| v * v).sum();
             centre_bounds_impl(self.dots.col_as_slice(t), self.c_norm, cn2, gamma, &mut lb);
-            // Keys D_lo(c_Q, c) lo - r_c hi; `slack` bounds the rounding error of any key.
-            let slack = 8.0
-                * gamma
-                * (0..n_c)
-                    .map(|c| lb[c] + radius[c] * hi)
-                    .fold(0.0f64, f64::max);
+            // Keys D_lo(c_Q, c) lo - r_c hi (likewise for super-clusters); `slack` bounds the
+            // rounding error of any key (each term is at most |c_Q| + |c| + r).
+            let slack = 8.0 * gamma * (cn2.sqrt() + self.scale.0 + self.scale.1 * hi) * hi;
             let g = self.g0 + t;
             let members = &groups.order[groups.start[g]..groups.start[g + 1]];
             // Per query: the distance bound to the group centre and the first `best` (the
             // hint's distance, if any), hence the first limit on keys.
+            // With super-clusters and no hints, each query starts from the cluster of smallest
+            // key within the super-cluster of smallest key (a first `best`, hence a finite cap).
+            let first = match (&layout.supers, self.hint) {
+                (Some(sup), None) => {
+                    let mut s_best = 0;
+                    for (s_i, &l) in lb.iter().enumerate() {
+                        if l * lo - sup.radius[s_i] * hi < lb[s_best] * lo - sup.radius[s_best] * hi
+                        {
+                            s_best = s_i;
+                        }
+                    }
+                    sup.groups.order[sup.groups.start[s_best]..sup.groups.start[s_best + 1]]
+                        .iter()
+                        .map(|&c| {
+                            let d = squared_distance(&centre, layout.centre(c)).sqrt();
+                            (d * lo - radius[c] * hi, c)
+                        })
+                        .min_by(cmp)
+                        .map(|(_, c)| c)
+                }
+                _ => None,
+            };
             starts.clear();
             for &y in members {
                 let qy = self.queries.row(y);
                 let delta_hi = squared_distance(qy, &centre).sqrt() * hi;
-                let (best, arg) = match self.hint {
+                let (mut best, mut arg) = match self.hint {
                     Some(h) => (
                         squared_distance(qy, layout.member(layout.slot_of[h[y]])),
                         h[y],
                     ),
                     None => (f64::INFINITY, usize::MAX),
                 };
+                if let (Some(c), None) = (first, self.hint) {
+                    let dq = layout.centre_distance(qy, c);
+                    layout.visit(qy, c, dq, gamma, &mut best, &mut arg);
+                }
                 starts.push((delta_hi, best, arg));
             }
             // Keys above every query's first limit can never be visited (limits only decrease),
@@ -843,11 +953,30 @@ impl DualTile<'_> {
                 .map(first_limit)
                 .fold(f64::NEG_INFINITY, f64::max);
             list.clear();
-            list.extend(
-                (0..n_c)
-                    .map(|c| (lb[c] * lo - radius[c] * hi, c))
-                    .filter(|&(key, _)| key <= cap),
-            );
+            match &layout.supers {
+                None => list.extend(
+                    (0..n_c)
+                        .map(|c| (lb[c] * lo - radius[c] * hi, c))
+                        .filter(|&(key, _)| key <= cap),
+                ),
+                Some(sup) => {
+                    // A super-cluster whose key exceeds the cap holds no cluster under it (its
+                    // key bounds theirs from below); the others' clusters get exact keys.
+                    for (s_i, &l) in lb.iter().enumerate() {
+                        if l * lo - sup.radius[s_i] * hi > cap + slack {
+                            continue;
+                        }
+                        let g = &sup.groups;
+                        for &c in &g.order[g.start[s_i]..g.start[s_i + 1]] {
+                            let d = squared_distance(&centre, layout.centre(c)).sqrt();
+                            let key = d * lo - radius[c] * hi;
+                            if key <= cap {
+                                list.push((key, c));
+                            }
+                        }
+                    }
+                }
+            }
             let n_list = list.len();
             let mut sorted = 0;
             for (&y, start) in members.iter().zip(&starts) {
@@ -960,6 +1089,45 @@ mod tests {
             let got = nearest_rows_checked(pr, qr, &pc, Some(&qc), true, Some(&brute)).unwrap();
             prop_assert_eq!(&got, &brute);
         }
+    }
+
+    /// Enough clusters for the super-cluster level (more than `SUPER_MIN`): a surface-like point
+    /// set in R^6 and noisy queries, without and with hints, against the brute force.
+    #[test]
+    fn super_clusters_are_exact() {
+        let (side, k) = (162usize, 6usize);
+        let n = side * side;
+        let f = |u: f64, v: f64, j: usize| ((j + 1) as f64 * u + (j % 3) as f64 * v).sin();
+        let p = Mat::from_fn(n, k, |i, j| {
+            f((i / side) as f64 * 0.039, (i % side) as f64 * 0.039, j)
+        });
+        let m = 600;
+        let q = Mat::from_fn(m, k, |y, j| {
+            f(
+                (y * 37 % side) as f64 * 0.039 + 0.01,
+                (y * 11 % side) as f64 * 0.039,
+                j,
+            ) + 0.003 * (((y * 7 + j) % 5) as f64 - 2.0)
+        });
+        let pc = PointClusters::from_points(p.as_ref()).unwrap();
+        assert!(pc.start.len() > SUPER_MIN);
+        let qc = PointClusters::from_points(q.as_ref())
+            .unwrap()
+            .split(q.as_ref(), 8)
+            .unwrap();
+        let brute = nearest_rows_brute(p.as_ref(), q.as_ref()).unwrap();
+        let (p_rm, q_rm) = (row_major(p.as_ref()), row_major(q.as_ref()));
+        let pr = Rows::new(&p_rm, n, k, k).unwrap();
+        let qr = Rows::new(&q_rm, m, k, k).unwrap();
+        assert_eq!(
+            nearest_rows_checked(pr, qr, &pc, Some(&qc), true, None).unwrap(),
+            brute
+        );
+        let hint: Vec<usize> = (0..m).map(|y| (y * 4099) % n).collect();
+        assert_eq!(
+            nearest_rows_checked(pr, qr, &pc, Some(&qc), true, Some(&hint)).unwrap(),
+            brute
+        );
     }
 
     #[test]
