@@ -226,8 +226,9 @@ pub struct Topo {
     then_zoomout: bool,
     /// `pick=1`: also compute the map without the energy from the same start (`proj`'s rounds for
     /// `topo`, plain ZoomOut from the initial map for `topo+zoomout`) and keep, of the two, the one
-    /// whose point map preserves the descriptors better ([`descriptor_residual`]): a guard against
-    /// the energy flipping a map onto its mirror image, which it cannot tell from the right one.
+    /// whose point map preserves the landmarks' wave kernel maps better ([`descriptor_residual`] on
+    /// those columns; all columns without landmarks): a guard against the energy flipping a map
+    /// onto its mirror image, which it cannot tell from the right one.
     pick: bool,
 }
 
@@ -378,7 +379,16 @@ impl Method for Topo {
             self.regions,
             &options,
         )?;
+        // The pick compares the landmarks' wave-kernel-map columns (after the WKS ones): the WKS
+        // is symmetric and cannot tell a map from its mirror image.
         let (d1, d2) = (pair.descriptors.d1.as_ref(), pair.descriptors.d2.as_ref());
+        let wks = pair.options.descriptors.n_energies;
+        let (d1, d2) = if d1.ncols() > wks {
+            let q = d1.ncols() - wks;
+            (d1.subcols(wks, q), d2.subcols(wks, q))
+        } else {
+            (d1, d2)
+        };
         let residual = |p2p: &[usize]| descriptor_residual(p2p, d1, d2, &s2.basis.mass);
         if !self.then_zoomout {
             if self.pick && options.iterations > 0 {
