@@ -70,19 +70,28 @@ pub const QUERY_TILE: usize = 256;
 /// Points per tile (rows of one matrix product).
 pub const POINT_TILE: usize = 2048;
 
-fn check_inputs(points: MatRef<'_, f64>, queries: MatRef<'_, f64>) -> Result<(), FmapError> {
-    if points.ncols() != queries.ncols() {
+/// The shape checks shared by every search: `n` points and `m` queries in `R^kp` and `R^kq`.
+fn check_shapes(n: usize, m: usize, kp: usize, kq: usize) -> Result<(), FmapError> {
+    if kp != kq {
         return Err(FmapError::Dimension(format!(
-            "nearest neighbours: points live in R^{} but queries in R^{}",
-            points.ncols(),
-            queries.ncols()
+            "nearest neighbours: points live in R^{kp} but queries in R^{kq}"
         )));
     }
-    if points.nrows() == 0 && queries.nrows() > 0 {
+    if n == 0 && m > 0 {
         return Err(FmapError::InvalidArgument(
             "nearest neighbours: no points to search".into(),
         ));
     }
+    Ok(())
+}
+
+fn check_inputs(points: MatRef<'_, f64>, queries: MatRef<'_, f64>) -> Result<(), FmapError> {
+    check_shapes(
+        points.nrows(),
+        queries.nrows(),
+        points.ncols(),
+        queries.ncols(),
+    )?;
     for (name, m) in [("points", points), ("queries", queries)] {
         for j in 0..m.ncols() {
             for i in 0..m.nrows() {

@@ -3,8 +3,8 @@
 //! [`nearest_rows_pruned`] and [`nearest_rows_dual`].
 
 use super::{
-    check_inputs, combine, gamma, row_major, squared_distance, squared_distance_bounded,
-    PointClusters, LANES, QUERY_TILE,
+    check_inputs, check_shapes, combine, gamma, row_major, squared_distance,
+    squared_distance_bounded, PointClusters, LANES, QUERY_TILE,
 };
 use crate::FmapError;
 use faer::linalg::matmul::matmul;
@@ -611,18 +611,12 @@ pub(crate) fn nearest_rows_checked(
             )));
         }
     }
-    if points.ncols() != queries.ncols() {
-        return Err(FmapError::Dimension(format!(
-            "nearest neighbours: points live in R^{} but queries in R^{}",
-            points.ncols(),
-            queries.ncols()
-        )));
-    }
-    if points.nrows() == 0 && queries.nrows() > 0 {
-        return Err(FmapError::InvalidArgument(
-            "nearest neighbours: no points to search".into(),
-        ));
-    }
+    check_shapes(
+        points.nrows(),
+        queries.nrows(),
+        points.ncols(),
+        queries.ncols(),
+    )?;
     let checked = if check_queries { 2 } else { 1 };
     for (name, r) in [("points", points), ("queries", queries)]
         .into_iter()
