@@ -809,19 +809,20 @@ fn search_dual(
             let g0 = tile * GROUP_TILE;
             let ng = GROUP_TILE.min(n_g - g0);
             // Group centres (means of their queries; an empty group keeps the origin).
-            let mut gc = Mat::<f64>::zeros(ng, k);
-            for t in 0..ng {
+            let mut sums = vec![0.0; ng * k];
+            for (t, sum) in sums.chunks_exact_mut(k).enumerate() {
                 let members = &groups.order[groups.start[g0 + t]..groups.start[g0 + t + 1]];
                 for &y in members {
-                    for (j, &v) in queries.row(y).iter().enumerate() {
-                        gc[(t, j)] += v;
+                    for (a, &v) in sum.iter_mut().zip(queries.row(y)) {
+                        *a += v;
                     }
                 }
                 let cnt = members.len().max(1) as f64;
-                for j in 0..k {
-                    gc[(t, j)] /= cnt;
+                for a in sum.iter_mut() {
+                    *a /= cnt;
                 }
             }
+            let gc = Mat::from_fn(ng, k, |t, j| sums[t * k + j]);
             let mut dots = Mat::<f64>::zeros(n_c, ng);
             matmul(
                 dots.as_mut(),
