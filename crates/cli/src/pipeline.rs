@@ -224,12 +224,48 @@ pub struct Topo {
     options: RefineOptions,
     data_weight: f64,
     then_zoomout: bool,
-    /// `pick=1`: also compute the map without the energy from the same start (`proj`'s rounds for
-    /// `topo`, plain ZoomOut from the initial map for `topo+zoomout`) and keep, of the two, the one
-    /// whose point map preserves the landmarks' wave kernel maps better ([`descriptor_residual`] on
-    /// those columns; all columns without landmarks): a guard against the energy flipping a map
-    /// onto its mirror image, which it cannot tell from the right one.
-    pick: bool,
+    /// `pick=1` / `pick=class`: also compute the map without the energy from the same start
+    /// (`proj`'s rounds for `topo`, plain ZoomOut from the initial map for `topo+zoomout`) and keep
+    /// it instead of the refined map when it preserves the landmarks' wave kernel maps better
+    /// ([`descriptor_residual`] on those columns; all columns without landmarks), or (`class`) when
+    /// the refined map left its symmetry class ([`Pick::Class`]): guards against the energy flipping
+    /// a map onto its mirror image, which it cannot tell from the right one.
+    pick: Pick,
+}
+
+/// How a topological method may fall back on the map computed without the energy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Pick {
+    /// Always the refined map.
+    Off,
+    /// The map that preserves the landmarks' wave kernel maps better.
+    Residual,
+    /// The map without the energy when the refined one moved more than [`CLASS_FRACTION`] of the
+    /// vertices of shape 2 farther than [`CLASS_DISTANCE`] `sqrt(area_1)` (in space) from it: a
+    /// change of symmetry class (a mirror flip), which the energy cannot tell from a repair.
+    Class,
+}
+
+/// Fraction of moved vertices that makes [`Pick::Class`] reject the refined map.
+const CLASS_FRACTION: f64 = 0.3;
+
+/// Distance, in units of `sqrt(area_1)`, beyond which [`Pick::Class`] counts a vertex as moved.
+const CLASS_DISTANCE: f64 = 0.1;
+
+/// Fraction of the vertices `y` of shape 2 with `|x(a[y]) - x(b[y])| > CLASS_DISTANCE sqrt(area)` for
+/// two point maps `a`, `b` into `mesh`.
+fn moved_fraction(mesh: &tofu_geometry::mesh::TriMesh, a: &[usize], b: &[usize]) -> f64 {
+    let v = mesh.vertices();
+    let limit = CLASS_DISTANCE * mesh.area().sqrt();
+    let moved = a
+        .iter()
+        .zip(b)
+        .filter(|&(&i, &j)| {
+            let d: f64 = (0..3).map(|t| (v[i][t] - v[j][t]).powi(2)).sum();
+            d.sqrt() > limit
+        })
+        .count();
+    moved as f64 / a.len().max(1) as f64
 }
 
 impl Topo {
@@ -252,7 +288,7 @@ impl Topo {
             options: RefineOptions::default(),
             data_weight: 0.0,
             then_zoomout,
-            pick: false,
+            pick: Pick::Off,
         };
         for kv in parts {
             let (key, value) = kv.split_once('=').ok_or_else(|| {
@@ -268,9 +304,10 @@ impl Topo {
                 "seed" => t.options.seed = value.parse().map_err(|_| bad("not an integer"))?,
                 "pick" => {
                     t.pick = match value {
-                        "0" => false,
-                        "1" => true,
-                        _ => return Err(bad("0 or 1")),
+                        "0" => Pick::Off,
+                        "1" => Pick::Residual,
+                        "class" => Pick::Class,
+                        _ => return Err(bad("0, 1 or class")),
                     }
                 }
                 "rounds" => t.rounds = int()?,
@@ -340,6 +377,23 @@ impl Topo {
     }
 }
 
+impl Topo {
+    /// Whether `pick` prefers the map without the energy (`ablation`) to the refined one.
+    fn prefer_ablation(
+        &self,
+        mesh1: &tofu_geometry::mesh::TriMesh,
+        ablation: &[usize],
+        refined: &[usize],
+        residual: &dyn Fn(&[usize]) -> Result<f64, tofu_fmaps::FmapError>,
+    ) -> Result<bool, CliError> {
+        Ok(match self.pick {
+            Pick::Off => false,
+            Pick::Residual => residual(ablation)? < residual(refined)?,
+            Pick::Class => moved_fraction(mesh1, ablation, refined) > CLASS_FRACTION,
+        })
+    }
+}
+
 impl Method for Topo {
     fn name(&self) -> &str {
         &self.name
@@ -391,7 +445,7 @@ impl Method for Topo {
         };
         let residual = |p2p: &[usize]| descriptor_residual(p2p, d1, d2, &s2.basis.mass);
         if !self.then_zoomout {
-            if self.pick && options.iterations > 0 {
+            if self.pick != Pick::Off && options.iterations > 0 {
                 // The ablation from the same start: the same rounds without the energy.
                 let mut ablation = options.clone();
                 ablation.iterations = 0;
@@ -402,7 +456,7 @@ impl Method for Topo {
                     self.regions,
                     &ablation,
                 )?;
-                if residual(&p.p2p_21)? < residual(&r.p2p_21)? {
+                if self.prefer_ablation(&s1.mesh, &p.p2p_21, &r.p2p_21, &residual)? {
                     return Ok(MapOutput {
                         fmap_12: p.fmap_12,
                         p2p_21: p.p2p_21,
@@ -416,9 +470,9 @@ impl Method for Topo {
         }
         let zoom = ZoomOutOptions::from_to(k1, pair.options.zoomout_to);
         let z = zoomout_refine(r.fmap_12.as_ref(), &s1.basis, &s2.basis, &zoom)?;
-        if self.pick {
+        if self.pick != Pick::Off {
             let plain = zoomout_refine(pair.init_fmap_12.as_ref(), &s1.basis, &s2.basis, &zoom)?;
-            if residual(&plain.p2p_21)? < residual(&z.p2p_21)? {
+            if self.prefer_ablation(&s1.mesh, &plain.p2p_21, &z.p2p_21, &residual)? {
                 return Ok(MapOutput {
                     fmap_12: plain.fmap_12,
                     p2p_21: plain.p2p_21,
@@ -491,4 +545,36 @@ pub fn initial_map<'a>(
         init_seconds: start.elapsed().as_secs_f64(),
         options,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Identical maps move nothing; sending every vertex to its antipode on a unit sphere (distance
+    /// 2, far above 0.1 sqrt(4 pi)) moves everything; sending half of them moves half.
+    #[test]
+    fn moved_fraction_counts_far_moves() {
+        let mesh = tofu_geometry::shapes::icosphere(2);
+        let v = mesh.vertices();
+        let n = v.len();
+        let antipode: Vec<usize> = (0..n)
+            .map(|i| {
+                (0..n)
+                    .min_by(|&a, &b| {
+                        let d = |j: usize| (0..3).map(|t| (v[j][t] + v[i][t]).powi(2)).sum::<f64>();
+                        d(a).total_cmp(&d(b))
+                    })
+                    .unwrap()
+            })
+            .collect();
+        let id: Vec<usize> = (0..n).collect();
+        assert_eq!(moved_fraction(&mesh, &id, &id), 0.0);
+        assert_eq!(moved_fraction(&mesh, &id, &antipode), 1.0);
+        let half: Vec<usize> = (0..n)
+            .map(|i| if i % 2 == 0 { antipode[i] } else { i })
+            .collect();
+        let f = moved_fraction(&mesh, &id, &half);
+        assert!((f - (n / 2 + n % 2) as f64 / n as f64).abs() < 1e-12, "{f}");
+    }
 }
