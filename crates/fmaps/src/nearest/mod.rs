@@ -47,7 +47,8 @@
 //! use it, with both groupings made once per refinement); [`nearest_rows_clustered_rows`] is the
 //! same on row-major inputs without copies. All return exactly [`nearest_rows_brute`]'s indices.
 //! Measured (`bench/fmaps.py`, FAUST pair, 6890 x 6890, `k` = 50..100): ZoomOut 50 -> 100, i.e.
-//! 51 searches, in about 0.9-1.0 s on 2 cores, about 70% of it in the searches.
+//! 51 searches, in 0.71-1.51 s on 2 cores depending on the host, about two thirds of it in the
+//! searches (200k x 200k points: `examples/bench_nearest_large.rs`).
 
 mod clusters;
 mod pruned;
