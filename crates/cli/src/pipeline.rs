@@ -444,45 +444,56 @@ impl Method for Topo {
             (d1, d2)
         };
         let residual = |p2p: &[usize]| descriptor_residual(p2p, d1, d2, &s2.basis.mass);
-        if !self.then_zoomout {
-            if self.pick != Pick::Off && options.iterations > 0 {
-                // The ablation from the same start: the same rounds without the energy.
-                let mut ablation = options.clone();
-                ablation.iterations = 0;
+        // The refined map, and (with `pick`) the map without the energy from the same start.
+        let (refined, ablation) = if !self.then_zoomout {
+            let ablation = if self.pick != Pick::Off && options.iterations > 0 {
+                // The same rounds without the energy.
+                let mut off = options.clone();
+                off.iterations = 0;
                 let p = refine_74(
                     &rp,
                     pair.init_fmap_12.as_ref(),
                     self.rounds,
                     self.regions,
-                    &ablation,
+                    &off,
                 )?;
-                if self.prefer_ablation(&s1.mesh, &p.p2p_21, &r.p2p_21, &residual)? {
-                    return Ok(MapOutput {
-                        fmap_12: p.fmap_12,
-                        p2p_21: p.p2p_21,
-                    });
-                }
-            }
-            return Ok(MapOutput {
+                Some(MapOutput {
+                    fmap_12: p.fmap_12,
+                    p2p_21: p.p2p_21,
+                })
+            } else {
+                None
+            };
+            let refined = MapOutput {
                 fmap_12: r.fmap_12,
                 p2p_21: r.p2p_21,
-            });
-        }
-        let zoom = ZoomOutOptions::from_to(k1, pair.options.zoomout_to);
-        let z = zoomout_refine(r.fmap_12.as_ref(), &s1.basis, &s2.basis, &zoom)?;
-        if self.pick != Pick::Off {
-            let plain = zoomout_refine(pair.init_fmap_12.as_ref(), &s1.basis, &s2.basis, &zoom)?;
-            if self.prefer_ablation(&s1.mesh, &plain.p2p_21, &z.p2p_21, &residual)? {
-                return Ok(MapOutput {
-                    fmap_12: plain.fmap_12,
-                    p2p_21: plain.p2p_21,
-                });
+            };
+            (refined, ablation)
+        } else {
+            let zoom = ZoomOutOptions::from_to(k1, pair.options.zoomout_to);
+            let z = zoomout_refine(r.fmap_12.as_ref(), &s1.basis, &s2.basis, &zoom)?;
+            let ablation = if self.pick != Pick::Off {
+                // Plain ZoomOut from the initial map.
+                let p = zoomout_refine(pair.init_fmap_12.as_ref(), &s1.basis, &s2.basis, &zoom)?;
+                Some(MapOutput {
+                    fmap_12: p.fmap_12,
+                    p2p_21: p.p2p_21,
+                })
+            } else {
+                None
+            };
+            let refined = MapOutput {
+                fmap_12: z.fmap_12,
+                p2p_21: z.p2p_21,
+            };
+            (refined, ablation)
+        };
+        match ablation {
+            Some(a) if self.prefer_ablation(&s1.mesh, &a.p2p_21, &refined.p2p_21, &residual)? => {
+                Ok(a)
             }
+            _ => Ok(refined),
         }
-        Ok(MapOutput {
-            fmap_12: z.fmap_12,
-            p2p_21: z.p2p_21,
-        })
     }
 }
 

@@ -149,7 +149,7 @@ impl Default for Embedding {
 /// The search plan of an iterative refinement (ZoomOut, ICP): groupings of both shapes' vertices
 /// by their final-size spectral embeddings, made once and reused by every conversion (the
 /// embeddings `Phi1 C^T` are near-isometric images of `Phi1`, and the queries `Phi2` only grow),
-/// and `Phi2` stored row by row. `None` inside below [`PRUNE_MIN_POINTS`] vertices (dense search).
+/// and `Phi2` stored row by row; neither below [`PRUNE_MIN_POINTS`] vertices (dense search).
 pub(crate) struct SearchPlan {
     groups: Option<(PointClusters, PointClusters)>,
     /// `Phi2` (all `stride` columns given), row-major.
@@ -171,15 +171,22 @@ impl SearchPlan {
         } else {
             None
         };
-        let phi2_rows = row_major(phi2);
         let stride = phi2.ncols();
-        // The queries are checked here once, not at every search.
-        if let Some((i, j, v)) =
-            Rows::new(&phi2_rows, phi2.nrows(), stride, stride)?.first_non_finite()
-        {
-            return Err(FmapError::InvalidArgument(format!(
-                "basis of shape 2: entry [{i}, {j}] = {v} is not finite"
-            )));
+        // Only the grouped search reads Phi2 row by row; it checks the queries here once, not at
+        // every search (the dense one checks them itself).
+        let phi2_rows = if groups.is_some() {
+            row_major(phi2)
+        } else {
+            Vec::new()
+        };
+        if groups.is_some() {
+            if let Some((i, j, v)) =
+                Rows::new(&phi2_rows, phi2.nrows(), stride, stride)?.first_non_finite()
+            {
+                return Err(FmapError::InvalidArgument(format!(
+                    "basis of shape 2: entry [{i}, {j}] = {v} is not finite"
+                )));
+            }
         }
         Ok(SearchPlan {
             groups,

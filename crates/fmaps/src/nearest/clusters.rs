@@ -1,7 +1,7 @@
 //! Groupings of the rows of a point set ([`PointClusters`]) for the pruned searches: Lloyd-refined
 //! clusters and their bisection into small groups.
 
-use super::{nearest_rows, nearest_rows_pruned, row_major, squared_distance};
+use super::{mean_row, nearest_rows, nearest_rows_pruned, row_major, squared_distance};
 use crate::FmapError;
 use faer::{Mat, MatRef};
 
@@ -127,15 +127,7 @@ impl PointClusters {
                     n_groups += 1;
                     continue;
                 }
-                let mut mean = vec![0.0; k];
-                for &x in &set {
-                    for (m, &v) in mean.iter_mut().zip(row(x)) {
-                        *m += v;
-                    }
-                }
-                for m in &mut mean {
-                    *m /= set.len() as f64;
-                }
+                let mean = mean_row(&set, row, k);
                 let farthest = |from: &[f64]| {
                     let mut best = (f64::NEG_INFINITY, usize::MAX);
                     for &x in &set {

@@ -108,6 +108,27 @@ fn check_inputs(points: MatRef<'_, f64>, queries: MatRef<'_, f64>) -> Result<(),
     Ok(())
 }
 
+/// The mean of the rows `row(x)` (`k` entries each) of the points `x` in `members`: summed in the
+/// order given, then divided by the count (the origin for no members). Every grouping of this
+/// module (clusters, query groups, super-clusters, bisection) centres itself with it.
+pub(super) fn mean_row<'a>(
+    members: &[usize],
+    row: impl Fn(usize) -> &'a [f64],
+    k: usize,
+) -> Vec<f64> {
+    let mut mean = vec![0.0; k];
+    for &x in members {
+        for (m, &v) in mean.iter_mut().zip(row(x)) {
+            *m += v;
+        }
+    }
+    let cnt = members.len().max(1) as f64;
+    for m in &mut mean {
+        *m /= cnt;
+    }
+    mean
+}
+
 /// Rows of `m` as a contiguous row-major array (`nrows * ncols`).
 pub(crate) fn row_major(m: MatRef<'_, f64>) -> Vec<f64> {
     let mut out = vec![0.0; m.nrows() * m.ncols()];

@@ -3,7 +3,7 @@
 //! [`nearest_rows_pruned`] and [`nearest_rows_dual`].
 
 use super::{
-    check_inputs, check_shapes, combine, gamma, row_major, squared_distance,
+    check_inputs, check_shapes, combine, gamma, mean_row, row_major, squared_distance,
     squared_distance_bounded, PointClusters, LANES, QUERY_TILE,
 };
 use crate::FmapError;
@@ -17,7 +17,7 @@ fn safety(gamma: f64) -> (f64, f64) {
     (1.0 - 4.0 * gamma, 1.0 + 4.0 * gamma)
 }
 
-/// One cluster for [`scan_cluster`]: its members (row-major, `k` columns, by decreasing distance
+/// One cluster for [`scan_cluster_impl`]: its members (row-major, `k` columns, by decreasing distance
 /// to the centre), their indices, their computed distances `rho` to the centre, and the computed
 /// distance `dq` of the query to the centre.
 struct ClusterScan<'a> {
@@ -41,7 +41,7 @@ fn scan_cluster_impl(q: &[f64], c: &ClusterScan<'_>, gamma: f64, best: &mut f64,
     // s_hi >= sqrt(best / (1 - gamma)): a member at true distance above it has a computed
     // distance above `best`. The tests use the `best` of the start of the cluster (a larger one
     // only keeps more members), the evaluations the current one.
-    let s_hi = (*best / (1.0 - gamma)).sqrt() * hi;
+    let s_hi = reach(*best, gamma);
     let mut kept = [0usize; 2];
     let mut n_kept = 0;
     let update = |d: f64, x: usize, best: &mut f64, arg: &mut usize| {
@@ -346,15 +346,9 @@ impl Supers {
         let mut sr = vec![0.0; n_s];
         for s in 0..n_s {
             let members = &groups.order[groups.start[s]..groups.start[s + 1]];
-            for &c in members {
-                for j in 0..k {
-                    sc[(s, j)] += centres[c * k + j];
-                }
-            }
-            let cnt = members.len().max(1) as f64;
-            let row: Vec<f64> = (0..k).map(|j| sc[(s, j)] / cnt).collect();
-            for j in 0..k {
-                sc[(s, j)] = row[j];
+            let row = mean_row(members, |c| &centres[c * k..(c + 1) * k], k);
+            for (j, &v) in row.iter().enumerate() {
+                sc[(s, j)] = v;
             }
             sr[s] = members
                 .iter()
@@ -389,16 +383,7 @@ impl Layout {
             .with_min_len(16)
             .map(|c| {
                 let ms = &order[start[c]..start[c + 1]];
-                let mut centre = vec![0.0; k];
-                for &x in ms {
-                    for (v, &p) in centre.iter_mut().zip(points.row(x)) {
-                        *v += p;
-                    }
-                }
-                let cnt = ms.len().max(1) as f64;
-                for v in centre.iter_mut() {
-                    *v /= cnt;
-                }
+                let centre = mean_row(ms, |x| points.row(x), k);
                 let mut by_rho: Vec<(f64, usize)> = ms
                     .iter()
                     .map(|&x| (squared_distance(points.row(x), &centre).sqrt(), x))
@@ -784,9 +769,13 @@ fn search_dual(
     let c_norm = layout.centre_norms();
     // The group centres are compared with the cluster centres, or with the super-clusters' when
     // there are many clusters.
+    let cluster_centres;
     let centres = match &layout.supers {
-        Some(sup) => sup.centres.clone(),
-        None => layout.centre_matrix(),
+        Some(sup) => sup.centres.as_ref(),
+        None => {
+            cluster_centres = layout.centre_matrix();
+            cluster_centres.as_ref()
+        }
     };
     let norms: &[f64] = match &layout.supers {
         Some(sup) => &sup.norms,
@@ -808,27 +797,20 @@ fn search_dual(
         .map(|tile| {
             let g0 = tile * GROUP_TILE;
             let ng = GROUP_TILE.min(n_g - g0);
-            // Group centres (means of their queries; an empty group keeps the origin).
-            let mut sums = vec![0.0; ng * k];
-            for (t, sum) in sums.chunks_exact_mut(k).enumerate() {
-                let members = &groups.order[groups.start[g0 + t]..groups.start[g0 + t + 1]];
-                for &y in members {
-                    for (a, &v) in sum.iter_mut().zip(queries.row(y)) {
-                        *a += v;
-                    }
-                }
-                let cnt = members.len().max(1) as f64;
-                for a in sum.iter_mut() {
-                    *a /= cnt;
-                }
-            }
-            let gc = Mat::from_fn(ng, k, |t, j| sums[t * k + j]);
+            // Group centres, row-major `ng x k` (means of their queries; an empty group keeps the
+            // origin).
+            let gc: Vec<f64> = (g0..g0 + ng)
+                .flat_map(|g| {
+                    let members = &groups.order[groups.start[g]..groups.start[g + 1]];
+                    mean_row(members, |y| queries.row(y), k)
+                })
+                .collect();
             let mut dots = Mat::<f64>::zeros(n_c, ng);
             matmul(
                 dots.as_mut(),
                 Accum::Replace,
-                centres.as_ref(),
-                gc.as_ref().transpose(),
+                centres,
+                MatRef::from_row_major_slice(&gc, ng, k).transpose(),
                 1.0,
                 Par::Seq,
             );
@@ -864,8 +846,8 @@ struct DualTile<'a> {
     /// Largest centre norm and largest radius (clusters' and super-clusters'), for the rounding
     /// slack of the keys.
     scale: (f64, f64),
-    /// Group centres (`ng x k`).
-    gc: &'a Mat<f64>,
+    /// Group centres, row-major `ng x k`.
+    gc: &'a [f64],
     /// Products of the compared centres with the group centres (`n_c x ng` or `n_s x ng`).
     dots: &'a Mat<f64>,
     g0: usize,
@@ -884,11 +866,7 @@ impl DualTile<'_> {
         let mut lb = vec![0.0f64; self.c_norm.len()];
         let mut list: Vec<(f64, usize)> = Vec::with_capacity(n_c);
         let mut starts: Vec<(f64, f64, usize)> = Vec::new();
-        let mut centre = vec![0.0; k];
-        for t in 0..self.gc.nrows() {
-            for (j, v) in centre.iter_mut().enumerate() {
-                *v = self.gc[(t, j)];
-            }
+        for (t, centre) in self.gc.chunks_exact(k).enumerate() {
             let cn2: f64 = centre.iter().map(|v| v * v).sum();
             centre_bounds_impl(self.dots.col_as_slice(t), self.c_norm, cn2, gamma, &mut lb);
             // Keys D_lo(c_Q, c) lo - r_c hi (likewise for super-clusters); `slack` bounds the
@@ -896,8 +874,6 @@ impl DualTile<'_> {
             let slack = 8.0 * gamma * (cn2.sqrt() + self.scale.0 + self.scale.1 * hi) * hi;
             let g = self.g0 + t;
             let members = &groups.order[groups.start[g]..groups.start[g + 1]];
-            // Per query: the distance bound to the group centre and the first `best` (the
-            // hint's distance, if any), hence the first limit on keys.
             // With super-clusters and no hints, each query starts from the cluster of smallest
             // key within the super-cluster of smallest key (a first `best`, hence a finite cap).
             let first = match (&layout.supers, self.hint) {
@@ -912,7 +888,7 @@ impl DualTile<'_> {
                     sup.groups.order[sup.groups.start[s_best]..sup.groups.start[s_best + 1]]
                         .iter()
                         .map(|&c| {
-                            let d = squared_distance(&centre, layout.centre(c)).sqrt();
+                            let d = squared_distance(centre, layout.centre(c)).sqrt();
                             (d * lo - radius[c] * hi, c)
                         })
                         .min_by(cmp)
@@ -920,10 +896,12 @@ impl DualTile<'_> {
                 }
                 _ => None,
             };
+            // Per query: the distance bound to the group centre and the first `best` (the
+            // hint's distance, or that of the first cluster), hence the first limit on keys.
             starts.clear();
             for &y in members {
                 let qy = self.queries.row(y);
-                let delta_hi = squared_distance(qy, &centre).sqrt() * hi;
+                let delta_hi = squared_distance(qy, centre).sqrt() * hi;
                 let (mut best, mut arg) = match self.hint {
                     Some(h) => (
                         squared_distance(qy, layout.member(layout.slot_of[h[y]])),
@@ -963,7 +941,7 @@ impl DualTile<'_> {
                         }
                         let g = &sup.groups;
                         for &c in &g.order[g.start[s_i]..g.start[s_i + 1]] {
-                            let d = squared_distance(&centre, layout.centre(c)).sqrt();
+                            let d = squared_distance(centre, layout.centre(c)).sqrt();
                             let key = d * lo - radius[c] * hi;
                             if key <= cap {
                                 list.push((key, c));
