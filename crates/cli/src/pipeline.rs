@@ -141,6 +141,24 @@ pub struct MapOutput {
     pub p2p_21: Vec<usize>,
 }
 
+macro_rules! map_output_from {
+    ($($t:ty),*) => {$(
+        impl From<$t> for MapOutput {
+            fn from(r: $t) -> MapOutput {
+                MapOutput {
+                    fmap_12: r.fmap_12,
+                    p2p_21: r.p2p_21,
+                }
+            }
+        }
+    )*};
+}
+map_output_from!(
+    tofu_fmaps::icp::IcpResult,
+    tofu_fmaps::zoomout::ZoomOutResult,
+    tofu_topo::refine::Refinement
+);
+
 /// A way to turn the initial map of a pair into a (better) map.
 pub trait Method: Sync {
     /// The method's name in reports (`init`, `icp`, `zoomout`, ...).
@@ -183,10 +201,7 @@ impl Method for Icp {
             &pair.shape2.basis,
             &pair.options.icp,
         )?;
-        Ok(MapOutput {
-            fmap_12: r.fmap_12,
-            p2p_21: r.p2p_21,
-        })
+        Ok(r.into())
     }
 }
 
@@ -205,10 +220,7 @@ impl Method for ZoomOut {
             &pair.shape2.basis,
             &ZoomOutOptions::from_to(k0, pair.options.zoomout_to),
         )?;
-        Ok(MapOutput {
-            fmap_12: r.fmap_12,
-            p2p_21: r.p2p_21,
-        })
+        Ok(r.into())
     }
 }
 
@@ -445,7 +457,7 @@ impl Method for Topo {
         };
         let residual = |p2p: &[usize]| descriptor_residual(p2p, d1, d2, &s2.basis.mass);
         // The refined map, and (with `pick`) the map without the energy from the same start.
-        let (refined, ablation) = if !self.then_zoomout {
+        let (refined, ablation): (MapOutput, Option<MapOutput>) = if !self.then_zoomout {
             let ablation = if self.pick != Pick::Off && options.iterations > 0 {
                 // The same rounds without the energy.
                 let mut off = options.clone();
@@ -457,36 +469,22 @@ impl Method for Topo {
                     self.regions,
                     &off,
                 )?;
-                Some(MapOutput {
-                    fmap_12: p.fmap_12,
-                    p2p_21: p.p2p_21,
-                })
+                Some(p.into())
             } else {
                 None
             };
-            let refined = MapOutput {
-                fmap_12: r.fmap_12,
-                p2p_21: r.p2p_21,
-            };
-            (refined, ablation)
+            (r.into(), ablation)
         } else {
             let zoom = ZoomOutOptions::from_to(k1, pair.options.zoomout_to);
             let z = zoomout_refine(r.fmap_12.as_ref(), &s1.basis, &s2.basis, &zoom)?;
             let ablation = if self.pick != Pick::Off {
                 // Plain ZoomOut from the initial map.
                 let p = zoomout_refine(pair.init_fmap_12.as_ref(), &s1.basis, &s2.basis, &zoom)?;
-                Some(MapOutput {
-                    fmap_12: p.fmap_12,
-                    p2p_21: p.p2p_21,
-                })
+                Some(p.into())
             } else {
                 None
             };
-            let refined = MapOutput {
-                fmap_12: z.fmap_12,
-                p2p_21: z.p2p_21,
-            };
-            (refined, ablation)
+            (z.into(), ablation)
         };
         match ablation {
             Some(a) if self.prefer_ablation(&s1.mesh, &a.p2p_21, &refined.p2p_21, &residual)? => {
