@@ -236,6 +236,24 @@ mod robustness {
         }
     }
 
+    /// Found by `plots_never_panic` in CI: a log axis over about 300 decades sent plotters' key points
+    /// into an endless loop. The axis now stops `MAX_DECADES` below the largest energy.
+    #[test]
+    fn log_energy_over_three_hundred_decades_is_drawn() {
+        for low in [1e-290, 1e-300, 1e-320, f64::MIN_POSITIVE] {
+            let e = EnergyPlot {
+                width: 200,
+                height: 150,
+                ..EnergyPlot::new(vec![EnergySeries::new("e", vec![1.0, 0.5, low])]).log()
+            };
+            let img = e.to_image().unwrap();
+            assert_eq!((img.width(), img.height()), (200, 150));
+        }
+        // Both ends far out: 1e300 down to 1e-300.
+        let e = EnergyPlot::new(vec![EnergySeries::new("e", vec![1e300, 1e-300])]).log();
+        assert!(e.to_image().is_ok());
+    }
+
     #[test]
     fn small_plots_are_refused() {
         let d = DiagramPlot {

@@ -9,6 +9,10 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+/// The most decades a logarithmic energy axis spans (plotters' logarithmic key points loop without
+/// end over about 300 decades; no plot is readable over more than a few dozen).
+pub const MAX_DECADES: f64 = 100.0;
+
 /// One energy trace: the energy after each iteration (index 0 = the initial energy).
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnergySeries {
@@ -36,7 +40,9 @@ impl EnergySeries {
 pub struct EnergyPlot {
     /// The traces.
     pub series: Vec<EnergySeries>,
-    /// Logarithmic y axis: non-positive energies are left out (they have no logarithm).
+    /// Logarithmic y axis: non-positive energies are left out (they have no logarithm), and the axis
+    /// spans at most [`MAX_DECADES`] decades below the largest energy; smaller energies (an energy
+    /// that converged to `1e-300`, say) are drawn on the axis' floor.
     pub log_y: bool,
     /// Title above the plot.
     pub title: Option<String>,
@@ -96,6 +102,15 @@ impl EnergyPlot {
                 hi = hi.max(e);
             }
             out.push(pts);
+        }
+        if self.log_y && lo <= hi {
+            let floor = hi * 10f64.powf(-MAX_DECADES);
+            if lo < floor {
+                lo = floor;
+                for p in out.iter_mut().flatten() {
+                    p.1 = p.1.max(floor);
+                }
+            }
         }
         let range = if lo > hi {
             if self.log_y {
