@@ -256,6 +256,12 @@ enum Pick {
     /// vertices of shape 2 farther than [`CLASS_DISTANCE`] `sqrt(area_1)` (in space) from it: a
     /// change of symmetry class (a mirror flip), which the energy cannot tell from a repair.
     Class,
+    /// [`Pick::Class`]'s test decides *whether* the two maps disagree on the symmetry class, and
+    /// [`Pick::Residual`]'s landmark test *which* class is right: the refined map is kept unless it
+    /// left the class of the map without the energy and preserves the landmarks' wave kernel maps
+    /// worse than it. Small disagreements (where the energy repairs, and the residual cannot see
+    /// it) always keep the refined map; only a flip is arbitrated by the landmark.
+    Flip,
 }
 
 /// Fraction of moved vertices that makes [`Pick::Class`] reject the refined map.
@@ -319,7 +325,8 @@ impl Topo {
                         "0" => Pick::Off,
                         "1" => Pick::Residual,
                         "class" => Pick::Class,
-                        _ => return Err(bad("0, 1 or class")),
+                        "flip" => Pick::Flip,
+                        _ => return Err(bad("0, 1, class or flip")),
                     }
                 }
                 "rounds" => t.rounds = int()?,
@@ -402,6 +409,10 @@ impl Topo {
             Pick::Off => false,
             Pick::Residual => residual(ablation)? < residual(refined)?,
             Pick::Class => moved_fraction(mesh1, ablation, refined) > CLASS_FRACTION,
+            Pick::Flip => {
+                moved_fraction(mesh1, ablation, refined) > CLASS_FRACTION
+                    && residual(ablation)? < residual(refined)?
+            }
         })
     }
 }
@@ -504,7 +515,9 @@ impl Method for Topo {
 /// and the weights of extra terms of the round's energy ([`RefineOptions`]): `data=W` (descriptor
 /// preservation), `lap=W` (Laplacian commutativity), `prox=W` (proximity to the round's start),
 /// `cw=W` (the continuity energy itself, default 1); `pick=1` keeps, of the refined map and the
-/// map without the energy from the same start, the one that preserves the descriptors better.
+/// map without the energy from the same start, the one that preserves the landmarks' wave kernel maps
+/// better; `pick=class` keeps the map without the energy when the refined one left its symmetry
+/// class; `pick=flip` does so only when, in addition, it preserves the landmarks better.
 pub fn method_by_name(name: &str) -> Result<Box<dyn Method>, CliError> {
     match name {
         "init" => Ok(Box::new(Init)),
@@ -560,14 +573,11 @@ pub fn initial_map<'a>(
 mod tests {
     use super::*;
 
-    /// Identical maps move nothing; sending every vertex to its antipode on a unit sphere (distance
-    /// 2, far above 0.1 sqrt(4 pi)) moves everything; sending half of them moves half.
-    #[test]
-    fn moved_fraction_counts_far_moves() {
-        let mesh = tofu_geometry::shapes::icosphere(2);
+    /// The antipode of every vertex of `mesh` (the nearest vertex to `-x`).
+    fn antipodes(mesh: &tofu_geometry::mesh::TriMesh) -> Vec<usize> {
         let v = mesh.vertices();
         let n = v.len();
-        let antipode: Vec<usize> = (0..n)
+        (0..n)
             .map(|i| {
                 (0..n)
                     .min_by(|&a, &b| {
@@ -576,7 +586,53 @@ mod tests {
                     })
                     .unwrap()
             })
-            .collect();
+            .collect()
+    }
+
+    /// Each pick on the four cases (same class or flipped, better or worse landmark residual).
+    #[test]
+    fn picks_decide_as_documented() {
+        let mesh = tofu_geometry::shapes::icosphere(2);
+        let n = mesh.vertices().len();
+        let id: Vec<usize> = (0..n).collect();
+        let mut near = id.clone();
+        near.swap(0, 1); // neighbours-ish: moves one vertex, far below the class threshold
+        let flipped = antipodes(&mesh);
+        // The residual of a map: 0 for `id`, 1 otherwise, or the reverse.
+        let id_best = |p: &[usize]| Ok(if p == id.as_slice() { 0.0 } else { 1.0 });
+        let id_worst = |p: &[usize]| Ok(if p == id.as_slice() { 1.0 } else { 0.0 });
+        let pick = |name: &str| Topo::parse(&format!("topo:pick={name}")).unwrap();
+        // (pick, refined, residual, expected "keep the map without the energy (id)")
+        type Res<'a> = &'a dyn Fn(&[usize]) -> Result<f64, tofu_fmaps::FmapError>;
+        let cases: [(&str, &[usize], Res, bool); 12] = [
+            ("0", &flipped, &id_best, false),
+            ("1", &near, &id_best, true),
+            ("1", &near, &id_worst, false),
+            ("1", &flipped, &id_best, true),
+            ("class", &near, &id_best, false),
+            ("class", &flipped, &id_best, true),
+            ("class", &flipped, &id_worst, true),
+            ("flip", &near, &id_best, false),
+            ("flip", &near, &id_worst, false),
+            ("flip", &flipped, &id_best, true),
+            ("flip", &flipped, &id_worst, false),
+            ("0", &near, &id_best, false),
+        ];
+        for (name, refined, residual, expected) in cases {
+            let got = pick(name)
+                .prefer_ablation(&mesh, &id, refined, residual)
+                .unwrap();
+            assert_eq!(got, expected, "pick={name}");
+        }
+    }
+
+    /// Identical maps move nothing; sending every vertex to its antipode on a unit sphere (distance
+    /// 2, far above 0.1 sqrt(4 pi)) moves everything; sending half of them moves half.
+    #[test]
+    fn moved_fraction_counts_far_moves() {
+        let mesh = tofu_geometry::shapes::icosphere(2);
+        let n = mesh.vertices().len();
+        let antipode = antipodes(&mesh);
         let id: Vec<usize> = (0..n).collect();
         assert_eq!(moved_fraction(&mesh, &id, &id), 0.0);
         assert_eq!(moved_fraction(&mesh, &id, &antipode), 1.0);

@@ -500,7 +500,7 @@ fn topo_methods_in_bench_and_match() {
     let methods =
         "init,proj:rounds=2:regions=3,topo:rounds=2:regions=3,topo+zoomout:rounds=2:regions=3,\
          topo:rounds=2:regions=3:pick=1,topo+zoomout:rounds=2:regions=3:pick=1,\
-         topo+zoomout:rounds=2:regions=3:pick=class";
+         topo+zoomout:rounds=2:regions=3:pick=class,topo+zoomout:rounds=2:regions=3:pick=flip";
     let o = bench(methods, &out);
     assert!(o.status.success(), "{}", stderr(&o));
     let summary: serde_json::Value =
@@ -521,7 +521,7 @@ fn topo_methods_in_bench_and_match() {
         ("topo:colour=red", "unknown setting 'colour'"),
         ("topo:energy=area", "energy=area"),
         ("topo:regions=0", "at least 1"),
-        ("topo:pick=2", "pick=2: 0, 1 or class"),
+        ("topo:pick=2", "pick=2: 0, 1, class or flip"),
         ("flip", "unknown method 'flip'"),
     ] {
         let o = bench(m, &bad_out);
