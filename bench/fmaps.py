@@ -7,9 +7,12 @@ example and exported as .npy, so both libraries see the same Phi, A and eigenval
 fmap_12 (50 x 50) is Phi2^T A2 Phi1 of the identity correspondence (FAUST is registered) plus Gaussian
 noise of standard deviation NOISE per entry (seeded), a stand-in for a descriptor-based map.
 
-Timed (wall clock, median of REPS; ours with all rayon threads, pyFM with its default n_jobs and
-numpy's BLAS threads; ours runs first, in its own process, so that numpy's idle BLAS threads, which
-spin for a while after each call, do not compete with it):
+Timed (wall clock; ours with all rayon threads, pyFM with its default n_jobs and numpy's BLAS
+threads). The runs are interleaved, ROUNDS rounds of (ours, then pyFM), so that a change of the host's
+speed during the run reaches both alike: each round runs ours in its own process (REPS repetitions,
+median), then pyFM in this one (REPS repetitions, median), after a pause that lets numpy's idle BLAS
+threads, which spin for a while after each call, go to sleep. Printed: the median over rounds of each
+time and of the per-round ratios, and each round's ratio:
   p2p conversion    p2p_21 from the 50 x 50 fmap_12: ours p2p_21_from_fmap_12 (embedding + exact
                     pruned nearest neighbours), pyFM spectral.FM_to_p2p (embedding + its knn_query).
   ZoomOut 50->100   ours zoomout_refine(ZoomOutOptions::from_to(50, 100)) returning fmap_12 (100 x 100)
@@ -19,7 +22,7 @@ Also printed: the dense blocked search alone (nearest_rows, GFLOP/s of its 2 n1 
 agreement of our p2p maps with pyFM's (they compute the same argmin; differences come only from
 distance ties/rounding inside the knn backend) and the fraction of vertices mapped to the ground truth.
 
-Run: /work/venv/bin/python bench/fmaps.py   (builds the example in release mode first)
+Run: ROUNDS=3 REPS=3 /work/venv/bin/python bench/fmaps.py   (builds the example in release mode first)
 """
 
 import json
@@ -41,6 +44,7 @@ PLY2 = "/work/shared/data/faust/tr_reg_001.ply"
 K_BASIS, K0, K_FINAL = 100, 50, 100
 NOISE = 0.05
 REPS = int(os.environ.get("REPS", "3"))
+ROUNDS = int(os.environ.get("ROUNDS", "3"))
 
 
 def median_time(reps, f):
@@ -72,24 +76,36 @@ def main():
         c0 = c_true + NOISE * rng.standard_normal(c_true.shape)
         np.save(f"{d}/fmap0.npy", np.ascontiguousarray(c0).ravel())
 
-        ours = json.loads(subprocess.run([exe, "run", d, str(K0), str(K_FINAL), str(REPS)], check=True,
-                                         capture_output=True, text=True).stdout)
-
-        t_py_p2p, p2p_py = median_time(REPS, lambda: spectral.FM_to_p2p(c0, phi1, phi2))
-        t_py_zo, (c_py, p2p_zo_py) = median_time(
-            REPS, lambda: zoomout_refine(c0, phi1, phi2, nit=K_FINAL - K0, step=1, A2=A2, return_p2p=True))
+        rounds = []
+        for _ in range(ROUNDS):
+            ours = json.loads(subprocess.run([exe, "run", d, str(K0), str(K_FINAL), str(REPS)], check=True,
+                                             capture_output=True, text=True).stdout)
+            time.sleep(1.0)
+            t_py_p2p, p2p_py = median_time(REPS, lambda: spectral.FM_to_p2p(c0, phi1, phi2))
+            t_py_zo, (c_py, p2p_zo_py) = median_time(
+                REPS, lambda: zoomout_refine(c0, phi1, phi2, nit=K_FINAL - K0, step=1, A2=A2, return_p2p=True))
+            rounds.append((ours, t_py_p2p, t_py_zo))
+            time.sleep(1.0)
         p2p_ours = np.load(f"{d}/p2p_ours.npy")
         p2p_zo_ours = np.load(f"{d}/p2p_zo_ours.npy")
 
     n = len(m2)
     truth = np.arange(n)
+    med = lambda v: float(np.median(v))
+    ours_p2p = [r[0]["p2p_s"] for r in rounds]
+    ours_zo = [r[0]["zoomout_s"] for r in rounds]
+    py_p2p = [r[1] for r in rounds]
+    py_zo = [r[2] for r in rounds]
     print(f"FAUST tr_reg_000 -> tr_reg_001, n1 = n2 = {n}, our basis of {K_BASIS} eigenpairs "
-          f"({info['seconds']:.2f} s for both), initial fmap = truth + N(0, {NOISE}^2), {REPS} reps, "
-          f"{ours['threads']} threads for ours")
+          f"({info['seconds']:.2f} s for both), initial fmap = truth + N(0, {NOISE}^2), {ROUNDS} interleaved "
+          f"rounds of {REPS} reps, {ours['threads']} threads for ours")
     print()
-    print(f"{'operation':<28}{'pyFM (s)':>12}{'tofu (s)':>12}{'pyFM / tofu':>14}")
-    print(f"{'p2p from 50x50 fmap':<28}{t_py_p2p:>12.4f}{ours['p2p_s']:>12.4f}{t_py_p2p / ours['p2p_s']:>14.1f}")
-    print(f"{'ZoomOut 50 -> 100':<28}{t_py_zo:>12.3f}{ours['zoomout_s']:>12.3f}{t_py_zo / ours['zoomout_s']:>14.1f}")
+    print(f"{'operation':<28}{'pyFM (s)':>12}{'tofu (s)':>12}{'pyFM / tofu':>14}   per round")
+    for name, py, us, fmt in (("p2p from 50x50 fmap", py_p2p, ours_p2p, ".4f"),
+                              ("ZoomOut 50 -> 100", py_zo, ours_zo, ".3f")):
+        ratios = [a / b for a, b in zip(py, us)]
+        each = " ".join(f"{r:.1f}" for r in ratios)
+        print(f"{name:<28}{med(py):>12{fmt}}{med(us):>12{fmt}}{med(ratios):>14.1f}   {each}")
     print()
     print(f"dense blocked search alone (nearest_rows, 6890 x 6890 x 50): {ours['nearest_s']:.4f} s = "
           f"{ours['nearest_gflops']:.1f} GFLOP/s of its products")

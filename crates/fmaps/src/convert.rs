@@ -14,8 +14,8 @@
 //! `C` is orthonormal, and the better-posed one when `k2 > k1`).
 
 use crate::nearest::{
-    nearest_rows, nearest_rows_checked, nearest_rows_dual, nearest_rows_pruned, row_major,
-    row_major_into, PointClusters, Rows, QUERY_GROUP,
+    group_centres, nearest_rows, nearest_rows_checked, nearest_rows_dual, nearest_rows_pruned,
+    row_major, PointClusters, Rows, QUERY_GROUP,
 };
 use crate::FmapError;
 use faer::linalg::matmul::matmul;
@@ -129,31 +129,24 @@ fn check_fmap(
     Ok((k1, k2))
 }
 
-/// Scratch buffers of [`p2p_from_fmap_into`], reused across the iterations of a refinement.
+/// Scratch buffer of [`p2p_from_fmap_into`], reused across the iterations of a refinement.
+#[derive(Default)]
 pub(crate) struct Embedding {
-    /// `Phi1 C^T`, `n1 x k2`.
-    columns: Mat<f64>,
-    /// The same, row-major.
+    /// `Phi1 C^T`, `n1 x k2`, row-major (the layout the searches read).
     rows: Vec<f64>,
-}
-
-impl Default for Embedding {
-    fn default() -> Self {
-        Embedding {
-            columns: Mat::zeros(0, 0),
-            rows: Vec::new(),
-        }
-    }
 }
 
 /// The search plan of an iterative refinement (ZoomOut, ICP): groupings of both shapes' vertices
 /// by their final-size spectral embeddings, made once and reused by every conversion (the
 /// embeddings `Phi1 C^T` are near-isometric images of `Phi1`, and the queries `Phi2` only grow),
-/// and `Phi2` stored row by row; neither below [`PRUNE_MIN_POINTS`] vertices (dense search).
+/// `Phi2` stored row by row, and the centres of its query groups (a prefix of the columns has the
+/// prefix of the centres); none of it below [`PRUNE_MIN_POINTS`] vertices (dense search).
 pub(crate) struct SearchPlan {
     groups: Option<(PointClusters, PointClusters)>,
     /// `Phi2` (all `stride` columns given), row-major.
     phi2_rows: Vec<f64>,
+    /// Centres of the query groups, row-major with `stride` columns.
+    group_centres: Vec<f64>,
     stride: usize,
 }
 
@@ -179,18 +172,20 @@ impl SearchPlan {
         } else {
             Vec::new()
         };
-        if groups.is_some() {
-            if let Some((i, j, v)) =
-                Rows::new(&phi2_rows, phi2.nrows(), stride, stride)?.first_non_finite()
-            {
+        let mut centres = Vec::new();
+        if let Some((_, queries)) = &groups {
+            let rows = Rows::new(&phi2_rows, phi2.nrows(), stride, stride)?;
+            if let Some((i, j, v)) = rows.first_non_finite() {
                 return Err(FmapError::InvalidArgument(format!(
                     "basis of shape 2: entry [{i}, {j}] = {v} is not finite"
                 )));
             }
+            centres = group_centres(rows, queries);
         }
         Ok(SearchPlan {
             groups,
             phi2_rows,
+            group_centres: centres,
             stride,
         })
     }
@@ -209,20 +204,23 @@ pub(crate) fn p2p_from_fmap_into(
     hint: Option<&[usize]>,
 ) -> Result<Vec<usize>, FmapError> {
     let (n1, k2) = (phi1.nrows(), fmap_12.nrows());
-    // Phi1 C^T (n1 x k2) by one product in its natural (column-major) layout.
-    let emb = &mut scratch.columns;
-    emb.resize_with(n1, k2, |_, _| 0.0);
-    product_in_blocks(emb.as_mut(), phi1, fmap_12.transpose(), true);
+    // Phi1 C^T (n1 x k2), written row by row (the layout every search reads) by one product.
+    let rows = &mut scratch.rows;
+    rows.resize(n1 * k2, 0.0);
+    product_in_blocks(
+        MatMut::from_row_major_slice_mut(rows, n1, k2),
+        phi1,
+        fmap_12.transpose(),
+        true,
+    );
     match plan {
         Some(SearchPlan {
             groups: Some((points, queries)),
             phi2_rows,
+            group_centres,
             stride,
         }) => {
-            // The search reads the embedding row by row.
-            let rows = &mut scratch.rows;
-            rows.resize(n1 * k2, 0.0);
-            row_major_into(emb.as_ref(), rows);
+            let n_g = queries.n_groups();
             nearest_rows_checked(
                 Rows::new(rows, n1, k2, k2)?,
                 Rows::new(phi2_rows, phi2.nrows(), k2, *stride)?,
@@ -230,9 +228,10 @@ pub(crate) fn p2p_from_fmap_into(
                 Some(queries),
                 false,
                 hint,
+                Some(Rows::new(group_centres, n_g, k2, *stride)?),
             )
         }
-        _ => nearest_spectral(emb.as_ref(), phi2),
+        _ => nearest_spectral(MatRef::from_row_major_slice(rows, n1, k2), phi2),
     }
 }
 

@@ -193,6 +193,11 @@ impl PointClusters {
         self.order.len()
     }
 
+    /// Number of groups (empty ones included).
+    pub fn n_groups(&self) -> usize {
+        self.start.len() - 1
+    }
+
     /// The members of each group (ascending indices inside a group, empty groups included).
     pub fn groups(&self) -> Vec<Vec<usize>> {
         self.start

@@ -54,7 +54,7 @@ mod clusters;
 mod pruned;
 
 pub use clusters::{PointClusters, CLUSTER_SIZE, LLOYD_ROUNDS, QUERY_GROUP};
-pub(crate) use pruned::nearest_rows_checked;
+pub(crate) use pruned::{group_centres, nearest_rows_checked};
 pub use pruned::{
     nearest_rows_clustered, nearest_rows_clustered_rows, nearest_rows_dual, nearest_rows_pruned,
     Rows,

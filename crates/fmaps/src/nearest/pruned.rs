@@ -553,6 +553,7 @@ fn nearest_rows_clustered_impl(
         clusters,
         query_clusters,
         None,
+        None,
     )
 }
 
@@ -570,14 +571,30 @@ pub fn nearest_rows_clustered_rows(
     clusters: &PointClusters,
     query_clusters: Option<&PointClusters>,
 ) -> Result<Vec<usize>, FmapError> {
-    nearest_rows_checked(points, queries, clusters, query_clusters, true, None)
+    nearest_rows_checked(points, queries, clusters, query_clusters, true, None, None)
+}
+
+/// The centre (mean row, [`mean_row`]) of each group of `groups`, row-major `n_g x k`; an empty
+/// group gets the origin. Each coordinate is averaged on its own, so the centres of a prefix of
+/// the columns are the prefix of the centres.
+pub(crate) fn group_centres(queries: Rows<'_>, groups: &PointClusters) -> Vec<f64> {
+    (0..groups.n_groups())
+        .into_par_iter()
+        .with_min_len(64)
+        .flat_map_iter(|g| {
+            let members = &groups.order[groups.start[g]..groups.start[g + 1]];
+            mean_row(members, |y| queries.row(y), queries.ncols())
+        })
+        .collect()
 }
 
 /// [`nearest_rows_clustered_rows`], checking the queries for non-finite values only when
 /// `check_queries` (a caller that searches the same queries many times checks them once), and
 /// with the dual search started, for query `y`, from the point `hint[y]` when given (e.g. the
 /// previous iteration's answer: its distance is the first `best`, which only orders the work;
-/// the answer is the same for any hint).
+/// the answer is the same for any hint). `group_centres`, when given, are the means of each query
+/// group's rows ([`group_centres`], computed once by a caller that searches growing prefixes of the
+/// same queries: the mean of a prefix is the prefix of the mean, bit for bit).
 pub(crate) fn nearest_rows_checked(
     points: Rows<'_>,
     queries: Rows<'_>,
@@ -585,6 +602,7 @@ pub(crate) fn nearest_rows_checked(
     query_clusters: Option<&PointClusters>,
     check_queries: bool,
     hint: Option<&[usize]>,
+    group_centres: Option<Rows<'_>>,
 ) -> Result<Vec<usize>, FmapError> {
     if let Some(h) = hint {
         if h.len() != queries.nrows() || h.iter().any(|&x| x >= points.nrows()) {
@@ -613,7 +631,14 @@ pub(crate) fn nearest_rows_checked(
             )));
         }
     }
-    search_rows(points, queries, clusters, query_clusters, hint)
+    search_rows(
+        points,
+        queries,
+        clusters,
+        query_clusters,
+        hint,
+        group_centres,
+    )
 }
 
 fn search_rows(
@@ -622,6 +647,7 @@ fn search_rows(
     clusters: &PointClusters,
     query_clusters: Option<&PointClusters>,
     hint: Option<&[usize]>,
+    group_centres: Option<Rows<'_>>,
 ) -> Result<Vec<usize>, FmapError> {
     let (n, m, k) = (points.nrows(), queries.nrows(), points.ncols());
     if clusters.n_points() != n {
@@ -635,6 +661,16 @@ fn search_rows(
             return Err(FmapError::Dimension(format!(
                 "query clusters group {} queries but there are {m}",
                 qc.n_points()
+            )));
+        }
+    }
+    if let Some(gc) = group_centres {
+        let n_g = query_clusters.map_or(0, PointClusters::n_groups);
+        if gc.nrows() != n_g || gc.ncols() != k {
+            return Err(FmapError::Dimension(format!(
+                "{} group centres of {} entries for {n_g} query groups of {k}",
+                gc.nrows(),
+                gc.ncols()
             )));
         }
     }
@@ -652,7 +688,17 @@ fn search_rows(
     let mut out = vec![0usize; m];
     match query_clusters {
         None => search_all(&layout, queries, gamma, &mut out),
-        Some(qc) => search_dual(&layout, queries, qc, gamma, hint, &mut out),
+        Some(qc) => {
+            let owned;
+            let gc = match group_centres {
+                Some(gc) => gc,
+                None => {
+                    owned = self::group_centres(queries, qc);
+                    Rows::new(&owned, qc.n_groups(), k, k)?
+                }
+            };
+            search_dual(&layout, queries, qc, gc, gamma, hint, &mut out)
+        }
     }
     Ok(out)
 }
@@ -761,11 +807,11 @@ fn search_dual(
     layout: &Layout,
     queries: Rows<'_>,
     groups: &PointClusters,
+    group_centres: Rows<'_>,
     gamma: f64,
     hint: Option<&[usize]>,
     out: &mut [usize],
 ) {
-    let k = layout.k;
     let c_norm = layout.centre_norms();
     // The group centres are compared with the cluster centres, or with the super-clusters' when
     // there are many clusters.
@@ -797,20 +843,12 @@ fn search_dual(
         .map(|tile| {
             let g0 = tile * GROUP_TILE;
             let ng = GROUP_TILE.min(n_g - g0);
-            // Group centres, row-major `ng x k` (means of their queries; an empty group keeps the
-            // origin).
-            let gc: Vec<f64> = (g0..g0 + ng)
-                .flat_map(|g| {
-                    let members = &groups.order[groups.start[g]..groups.start[g + 1]];
-                    mean_row(members, |y| queries.row(y), k)
-                })
-                .collect();
             let mut dots = Mat::<f64>::zeros(n_c, ng);
             matmul(
                 dots.as_mut(),
                 Accum::Replace,
                 centres,
-                MatRef::from_row_major_slice(&gc, ng, k).transpose(),
+                group_centres.as_mat().subrows(g0, ng).transpose(),
                 1.0,
                 Par::Seq,
             );
@@ -820,9 +858,10 @@ fn search_dual(
                 groups,
                 c_norm: norms,
                 scale,
-                gc: &gc,
+                gc: group_centres,
                 dots: &dots,
                 g0,
+                ng,
                 gamma,
                 hint,
             };
@@ -846,11 +885,13 @@ struct DualTile<'a> {
     /// Largest centre norm and largest radius (clusters' and super-clusters'), for the rounding
     /// slack of the keys.
     scale: (f64, f64),
-    /// Group centres, row-major `ng x k`.
-    gc: &'a [f64],
+    /// Centres of all query groups (means of their queries, [`group_centres`]).
+    gc: Rows<'a>,
     /// Products of the compared centres with the group centres (`n_c x ng` or `n_s x ng`).
     dots: &'a Mat<f64>,
     g0: usize,
+    /// Groups `g0..g0 + ng` are this tile's.
+    ng: usize,
     gamma: f64,
     hint: Option<&'a [usize]>,
 }
@@ -859,14 +900,15 @@ impl DualTile<'_> {
     #[inline(always)]
     fn run(&self, found: &mut Vec<(usize, usize)>) {
         let (layout, gamma, groups) = (self.layout, self.gamma, self.groups);
-        let (k, n_c) = (layout.k, layout.n_clusters());
+        let n_c = layout.n_clusters();
         let (lo, hi) = safety(gamma);
         let radius = &layout.radius;
         let cmp = |x: &(f64, usize), y: &(f64, usize)| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1));
         let mut lb = vec![0.0f64; self.c_norm.len()];
         let mut list: Vec<(f64, usize)> = Vec::with_capacity(n_c);
         let mut starts: Vec<(f64, f64, usize)> = Vec::new();
-        for (t, centre) in self.gc.chunks_exact(k).enumerate() {
+        for t in 0..self.ng {
+            let centre = self.gc.row(self.g0 + t);
             let cn2: f64 = centre.iter().map(|v| v * v).sum();
             centre_bounds_impl(self.dots.col_as_slice(t), self.c_norm, cn2, gamma, &mut lb);
             // Keys D_lo(c_Q, c) lo - r_c hi (likewise for super-clusters); `slack` bounds the
@@ -1057,9 +1099,9 @@ mod tests {
             let pc = PointClusters::from_points(p.as_ref()).unwrap();
             let qc = PointClusters::from_points(q.as_ref()).unwrap().split(q.as_ref(), group).unwrap();
             let hint: Vec<usize> = (0..qs.len()).map(|y| (y * 31 + seed) % pts.len()).collect();
-            let got = nearest_rows_checked(pr, qr, &pc, Some(&qc), false, Some(&hint)).unwrap();
+            let got = nearest_rows_checked(pr, qr, &pc, Some(&qc), false, Some(&hint), None).unwrap();
             prop_assert_eq!(&got, &brute);
-            let got = nearest_rows_checked(pr, qr, &pc, Some(&qc), true, Some(&brute)).unwrap();
+            let got = nearest_rows_checked(pr, qr, &pc, Some(&qc), true, Some(&brute), None).unwrap();
             prop_assert_eq!(&got, &brute);
         }
     }
@@ -1093,12 +1135,12 @@ mod tests {
         let pr = Rows::new(&p_rm, n, k, k).unwrap();
         let qr = Rows::new(&q_rm, m, k, k).unwrap();
         assert_eq!(
-            nearest_rows_checked(pr, qr, &pc, Some(&qc), true, None).unwrap(),
+            nearest_rows_checked(pr, qr, &pc, Some(&qc), true, None, None).unwrap(),
             brute
         );
         let hint: Vec<usize> = (0..m).map(|y| (y * 4099) % n).collect();
         assert_eq!(
-            nearest_rows_checked(pr, qr, &pc, Some(&qc), true, Some(&hint)).unwrap(),
+            nearest_rows_checked(pr, qr, &pc, Some(&qc), true, Some(&hint), None).unwrap(),
             brute
         );
     }
@@ -1110,7 +1152,7 @@ mod tests {
         let pc = PointClusters::from_assignment(&[0, 0, 0], 1).unwrap();
         for hint in [vec![0, 1], vec![0, 1, 3]] {
             assert!(matches!(
-                nearest_rows_checked(r, r, &pc, Some(&pc), true, Some(&hint)),
+                nearest_rows_checked(r, r, &pc, Some(&pc), true, Some(&hint), None),
                 Err(FmapError::InvalidArgument(_))
             ));
         }
