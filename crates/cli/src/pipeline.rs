@@ -243,6 +243,11 @@ pub struct Topo {
     /// the refined map left its symmetry class ([`Pick::Class`]): guards against the energy flipping
     /// a map onto its mirror image, which it cannot tell from the right one.
     pick: Pick,
+    /// `draws=N`: refine the same start with `N` independent region draws (seeds `seed N + d`,
+    /// `d < N`) and keep the medoid ([`tofu_topo::consensus::medoid`]) of those `N` maps and the map
+    /// without the energy, so that a mirror flip is kept only when most draws agree on it. Default
+    /// 1 (one draw, seed `seed`); ignored without iterations (`proj`: every draw is the same).
+    draws: usize,
 }
 
 /// How a topological method may fall back on the map computed without the energy.
@@ -307,6 +312,7 @@ impl Topo {
             data_weight: 0.0,
             then_zoomout,
             pick: Pick::Off,
+            draws: 1,
         };
         for kv in parts {
             let (key, value) = kv.split_once('=').ok_or_else(|| {
@@ -330,6 +336,7 @@ impl Topo {
                     }
                 }
                 "rounds" => t.rounds = int()?,
+                "draws" => t.draws = int()?,
                 "regions" => t.regions = int()?,
                 "iters" => t.options.iterations = int()?,
                 "data" | "lap" | "prox" | "cw" => {
@@ -379,7 +386,7 @@ impl Topo {
                     return Err(CliError::new(format!(
                         "method '{spec}': unknown setting '{key}' (known: seed, rounds, regions, \
                          iters, data, lap, prox, cw, energy, carrier, sampling, conversion, \
-                         pick)"
+                         pick, draws)"
                     )))
                 }
             }
@@ -387,9 +394,9 @@ impl Topo {
         if proj {
             t.options.iterations = 0;
         }
-        if t.rounds == 0 || t.regions == 0 {
+        if t.rounds == 0 || t.regions == 0 || t.draws == 0 {
             return Err(CliError::new(format!(
-                "method '{spec}': rounds and regions must be at least 1"
+                "method '{spec}': rounds, regions and draws must be at least 1"
             )));
         }
         Ok(t)
@@ -449,13 +456,61 @@ impl Method for Topo {
                 k2,
             )?);
         }
-        let r = refine_74(
-            &rp,
-            pair.init_fmap_12.as_ref(),
-            self.rounds,
-            self.regions,
-            &options,
-        )?;
+        let zoom = ZoomOutOptions::from_to(k1, pair.options.zoomout_to);
+        // One refinement from the initial map (then ZoomOut, for `topo+zoomout`).
+        let refine = |o: &RefineOptions| -> Result<MapOutput, CliError> {
+            let r = refine_74(
+                &rp,
+                pair.init_fmap_12.as_ref(),
+                self.rounds,
+                self.regions,
+                o,
+            )?;
+            Ok(if self.then_zoomout {
+                zoomout_refine(r.fmap_12.as_ref(), &s1.basis, &s2.basis, &zoom)?.into()
+            } else {
+                r.into()
+            })
+        };
+        let draws = if options.iterations > 0 {
+            self.draws
+        } else {
+            1
+        };
+        let mut maps = Vec::with_capacity(draws + 1);
+        for d in 0..draws as u64 {
+            let mut o = options.clone();
+            o.seed = options.seed.wrapping_mul(draws as u64).wrapping_add(d);
+            maps.push(refine(&o)?);
+        }
+        // The map without the energy from the same start (with `pick` or several draws): `proj`'s
+        // rounds for `topo` (none when `topo` has no iterations: it is `proj`), plain ZoomOut from
+        // the initial map for `topo+zoomout`.
+        let ablation: Option<MapOutput> = if self.pick == Pick::Off && draws == 1 {
+            None
+        } else if self.then_zoomout {
+            Some(zoomout_refine(pair.init_fmap_12.as_ref(), &s1.basis, &s2.basis, &zoom)?.into())
+        } else if options.iterations > 0 {
+            let mut off = options.clone();
+            off.iterations = 0;
+            Some(refine(&off)?)
+        } else {
+            None
+        };
+        let refined = if draws == 1 {
+            maps.pop().expect("one draw")
+        } else {
+            let mut all: Vec<&[usize]> = maps.iter().map(|m| m.p2p_21.as_slice()).collect();
+            if let Some(a) = &ablation {
+                all.push(&a.p2p_21);
+            }
+            let best = tofu_topo::consensus::medoid(s1.mesh.vertices(), &all)?;
+            if best == draws {
+                // The map without the energy is the consensus: no pick is left to make.
+                return ablation.ok_or_else(|| CliError::new("internal error: no ablation"));
+            }
+            maps.swap_remove(best)
+        };
         // The pick compares the landmarks' wave-kernel-map columns (after the WKS ones): the WKS
         // is symmetric and cannot tell a map from its mirror image.
         let (d1, d2) = (pair.descriptors.d1.as_ref(), pair.descriptors.d2.as_ref());
@@ -467,35 +522,10 @@ impl Method for Topo {
             (d1, d2)
         };
         let residual = |p2p: &[usize]| descriptor_residual(p2p, d1, d2, &s2.basis.mass);
-        // The refined map, and (with `pick`) the map without the energy from the same start.
-        let (refined, ablation): (MapOutput, Option<MapOutput>) = if !self.then_zoomout {
-            let ablation = if self.pick != Pick::Off && options.iterations > 0 {
-                // The same rounds without the energy.
-                let mut off = options.clone();
-                off.iterations = 0;
-                let p = refine_74(
-                    &rp,
-                    pair.init_fmap_12.as_ref(),
-                    self.rounds,
-                    self.regions,
-                    &off,
-                )?;
-                Some(p.into())
-            } else {
-                None
-            };
-            (r.into(), ablation)
+        let ablation = if self.pick == Pick::Off {
+            None
         } else {
-            let zoom = ZoomOutOptions::from_to(k1, pair.options.zoomout_to);
-            let z = zoomout_refine(r.fmap_12.as_ref(), &s1.basis, &s2.basis, &zoom)?;
-            let ablation = if self.pick != Pick::Off {
-                // Plain ZoomOut from the initial map.
-                let p = zoomout_refine(pair.init_fmap_12.as_ref(), &s1.basis, &s2.basis, &zoom)?;
-                Some(p.into())
-            } else {
-                None
-            };
-            (z.into(), ablation)
+            ablation
         };
         match ablation {
             Some(a) if self.prefer_ablation(&s1.mesh, &a.p2p_21, &refined.p2p_21, &residual)? => {
@@ -517,7 +547,8 @@ impl Method for Topo {
 /// `cw=W` (the continuity energy itself, default 1); `pick=1` keeps, of the refined map and the
 /// map without the energy from the same start, the one that preserves the landmarks' wave kernel maps
 /// better; `pick=class` keeps the map without the energy when the refined one left its symmetry
-/// class; `pick=flip` does so only when, in addition, it preserves the landmarks better.
+/// class; `pick=flip` does so only when, in addition, it preserves the landmarks better; `draws=N`
+/// keeps the medoid of `N` refinements with independent region draws and the map without the energy.
 pub fn method_by_name(name: &str) -> Result<Box<dyn Method>, CliError> {
     match name {
         "init" => Ok(Box::new(Init)),

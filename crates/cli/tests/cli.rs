@@ -500,7 +500,9 @@ fn topo_methods_in_bench_and_match() {
     let methods =
         "init,proj:rounds=2:regions=3,topo:rounds=2:regions=3,topo+zoomout:rounds=2:regions=3,\
          topo:rounds=2:regions=3:pick=1,topo+zoomout:rounds=2:regions=3:pick=1,\
-         topo+zoomout:rounds=2:regions=3:pick=class,topo+zoomout:rounds=2:regions=3:pick=flip";
+         topo+zoomout:rounds=2:regions=3:pick=class,topo+zoomout:rounds=2:regions=3:pick=flip,\
+         zoomout,topo+zoomout:rounds=2:regions=3:seed=1,topo+zoomout:rounds=2:regions=3:seed=2,\
+         topo+zoomout:rounds=2:regions=3:draws=3,topo:rounds=2:regions=3:draws=2";
     let o = bench(methods, &out);
     assert!(o.status.success(), "{}", stderr(&o));
     let summary: serde_json::Value =
@@ -514,6 +516,28 @@ fn topo_methods_in_bench_and_match() {
         curves.starts_with(&format!("threshold,{methods}")),
         "{curves}"
     );
+    // `draws=3` (seed 0: region seeds 0, 1, 2) returns one of its candidates: a single draw with
+    // seed 0, 1 or 2, or plain ZoomOut.
+    let pairs_csv = std::fs::read_to_string(out.join("pairs.csv")).unwrap();
+    let error_of = |method: &str| -> f64 {
+        let row = pairs_csv
+            .lines()
+            .find(|l| l.split(',').nth(3) == Some(method))
+            .unwrap_or_else(|| panic!("no row for {method}"));
+        row.split(',').nth(4).unwrap().parse().unwrap()
+    };
+    let consensus = error_of("topo+zoomout:rounds=2:regions=3:draws=3");
+    let candidates = [
+        "topo+zoomout:rounds=2:regions=3",
+        "topo+zoomout:rounds=2:regions=3:seed=1",
+        "topo+zoomout:rounds=2:regions=3:seed=2",
+        "zoomout",
+    ]
+    .map(error_of);
+    assert!(
+        candidates.contains(&consensus),
+        "{consensus} not in {candidates:?}"
+    );
 
     let bad_out = dir.path().join("bad");
     for (m, what) in [
@@ -521,6 +545,7 @@ fn topo_methods_in_bench_and_match() {
         ("topo:colour=red", "unknown setting 'colour'"),
         ("topo:energy=area", "energy=area"),
         ("topo:regions=0", "at least 1"),
+        ("topo:draws=0", "at least 1"),
         ("topo:pick=2", "pick=2: 0, 1, class or flip"),
         ("flip", "unknown method 'flip'"),
     ] {

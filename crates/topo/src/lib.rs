@@ -17,6 +17,8 @@
 //!   regions, with the exact gradient `dE/dC = sum_r (Phi2^T dE/dg_r) a_r^T`, regions in parallel;
 //! * [`refine`] — sections 7.3 and 7.4: rounds of L-BFGS on the energy (first column of `C` fixed to
 //!   the constant column) and projection `C -> p2p_21 -> C`; `iterations = 0` is the ablation `proj`;
+//! * [`consensus`] — the medoid of several point maps (refinements with independent region draws), which
+//!   keeps a mirror flip only when most draws agree on it;
 //! * [`patches`] — a test family of discontinuous maps (ground truth with mirrored or shuffled patches).
 //!
 //! Everything here is independent of files and of the command line.
@@ -39,6 +41,7 @@
 #![deny(missing_docs)]
 
 pub mod align;
+pub mod consensus;
 pub mod continuity;
 pub mod energy;
 pub mod error;
