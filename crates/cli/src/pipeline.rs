@@ -277,18 +277,18 @@ const CLASS_DISTANCE: f64 = 0.1;
 
 /// Fraction of the vertices `y` of shape 2 with `|x(a[y]) - x(b[y])| > CLASS_DISTANCE sqrt(area)` for
 /// two point maps `a`, `b` into `mesh`.
-fn moved_fraction(mesh: &tofu_geometry::mesh::TriMesh, a: &[usize], b: &[usize]) -> f64 {
-    let v = mesh.vertices();
+fn moved_fraction(
+    mesh: &tofu_geometry::mesh::TriMesh,
+    a: &[usize],
+    b: &[usize],
+) -> Result<f64, CliError> {
     let limit = CLASS_DISTANCE * mesh.area().sqrt();
-    let moved = a
-        .iter()
-        .zip(b)
-        .filter(|&(&i, &j)| {
-            let d: f64 = (0..3).map(|t| (v[i][t] - v[j][t]).powi(2)).sum();
-            d.sqrt() > limit
-        })
-        .count();
-    moved as f64 / a.len().max(1) as f64
+    Ok(tofu_topo::consensus::moved_fraction(
+        mesh.vertices(),
+        a,
+        b,
+        limit,
+    )?)
 }
 
 impl Topo {
@@ -415,9 +415,9 @@ impl Topo {
         Ok(match self.pick {
             Pick::Off => false,
             Pick::Residual => residual(ablation)? < residual(refined)?,
-            Pick::Class => moved_fraction(mesh1, ablation, refined) > CLASS_FRACTION,
+            Pick::Class => moved_fraction(mesh1, ablation, refined)? > CLASS_FRACTION,
             Pick::Flip => {
-                moved_fraction(mesh1, ablation, refined) > CLASS_FRACTION
+                moved_fraction(mesh1, ablation, refined)? > CLASS_FRACTION
                     && residual(ablation)? < residual(refined)?
             }
         })
@@ -665,12 +665,12 @@ mod tests {
         let n = mesh.vertices().len();
         let antipode = antipodes(&mesh);
         let id: Vec<usize> = (0..n).collect();
-        assert_eq!(moved_fraction(&mesh, &id, &id), 0.0);
-        assert_eq!(moved_fraction(&mesh, &id, &antipode), 1.0);
+        assert_eq!(moved_fraction(&mesh, &id, &id).unwrap(), 0.0);
+        assert_eq!(moved_fraction(&mesh, &id, &antipode).unwrap(), 1.0);
         let half: Vec<usize> = (0..n)
             .map(|i| if i % 2 == 0 { antipode[i] } else { i })
             .collect();
-        let f = moved_fraction(&mesh, &id, &half);
+        let f = moved_fraction(&mesh, &id, &half).unwrap();
         assert!((f - (n / 2 + n % 2) as f64 / n as f64).abs() < 1e-12, "{f}");
     }
 }

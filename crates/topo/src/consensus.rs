@@ -11,7 +11,8 @@
 //! positions `x`), and the medoid of maps `p_0 .. p_{N-1}` is the `p_i` with the smallest
 //! `sum_j d(p_i, p_j)` (the first on ties).
 //!
-//! Cost: `N (N - 1) / 2` distances of `O(m)` each.
+//! Cost: `N (N - 1) / 2` distances of `O(m)` each. [`moved_fraction`] counts, instead of averaging,
+//! the images farther apart than a limit (the symmetry-class test of the methods' `pick`).
 
 use crate::TopoError;
 
@@ -53,6 +54,28 @@ pub fn medoid(points: &[[f64; 3]], maps: &[&[usize]]) -> Result<usize, TopoError
         }
     }
     Ok(best)
+}
+
+/// Fraction of the entries `y` with `|x(a[y]) - x(b[y])| > limit`: how much of the mapped shape two
+/// point maps send to places farther apart than `limit` (e.g. a change of symmetry class). Zero for
+/// empty maps; errors as [`mean_image_distance`].
+pub fn moved_fraction(
+    points: &[[f64; 3]],
+    a: &[usize],
+    b: &[usize],
+    limit: f64,
+) -> Result<f64, TopoError> {
+    check(points, a, b.len())?;
+    check(points, b, a.len())?;
+    let moved = a
+        .iter()
+        .zip(b)
+        .filter(|&(&i, &j)| {
+            let d2: f64 = (0..3).map(|t| (points[i][t] - points[j][t]).powi(2)).sum();
+            d2.sqrt() > limit
+        })
+        .count();
+    Ok(moved as f64 / a.len().max(1) as f64)
 }
 
 /// A point map of length `len` into `points`, or an error naming the fault.
@@ -102,6 +125,12 @@ mod tests {
         assert_eq!(mean_image_distance(&p, &[0, 1], &[0, 1]).unwrap(), 0.0);
         assert_eq!(mean_image_distance(&p, &[0, 1], &[4, 3]).unwrap(), 3.0);
         assert_eq!(mean_image_distance(&p, &[], &[]).unwrap(), 0.0);
+        assert_eq!(
+            moved_fraction(&p, &[0, 1, 2, 3], &[0, 3, 2, 1], 1.5).unwrap(),
+            0.5
+        );
+        assert_eq!(moved_fraction(&p, &[], &[], 1.0).unwrap(), 0.0);
+        assert!(moved_fraction(&p, &[0], &[9], 1.0).is_err());
     }
 
     /// Two maps agree, a third is their mirror image: the medoid is one of the two, never the mirror,
