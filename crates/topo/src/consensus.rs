@@ -67,14 +67,7 @@ pub fn moved_fraction(
 ) -> Result<f64, TopoError> {
     check(points, a, b.len())?;
     check(points, b, a.len())?;
-    let moved = a
-        .iter()
-        .zip(b)
-        .filter(|&(&i, &j)| {
-            let d2: f64 = (0..3).map(|t| (points[i][t] - points[j][t]).powi(2)).sum();
-            d2.sqrt() > limit
-        })
-        .count();
+    let moved = image_distances(points, a, b).filter(|&d| d > limit).count();
     Ok(moved as f64 / a.len().max(1) as f64)
 }
 
@@ -96,17 +89,21 @@ fn check(points: &[[f64; 3]], map: &[usize], len: usize) -> Result<(), TopoError
     }
 }
 
+/// `|x(a[y]) - x(b[y])|` for every `y` of checked maps.
+fn image_distances<'a>(
+    points: &'a [[f64; 3]],
+    a: &'a [usize],
+    b: &'a [usize],
+) -> impl Iterator<Item = f64> + 'a {
+    a.iter().zip(b).map(|(&i, &j)| {
+        let d2: f64 = (0..3).map(|t| (points[i][t] - points[j][t]).powi(2)).sum();
+        d2.sqrt()
+    })
+}
+
 /// [`mean_image_distance`] of checked maps.
 fn distance(points: &[[f64; 3]], a: &[usize], b: &[usize]) -> f64 {
-    let sum: f64 = a
-        .iter()
-        .zip(b)
-        .map(|(&i, &j)| {
-            let d2: f64 = (0..3).map(|t| (points[i][t] - points[j][t]).powi(2)).sum();
-            d2.sqrt()
-        })
-        .sum();
-    sum / a.len().max(1) as f64
+    image_distances(points, a, b).sum::<f64>() / a.len().max(1) as f64
 }
 
 #[cfg(test)]
