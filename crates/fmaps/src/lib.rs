@@ -15,6 +15,7 @@ pub mod error;
 pub mod eval;
 pub mod icp;
 pub mod nearest;
+pub mod orientation;
 pub mod residual;
 pub mod solve;
 pub mod zoomout;

@@ -37,66 +37,11 @@ use tofu_persistence::Graph;
 use tofu_topo::patches::{perturbed_p2p_21, PatchKind, PatchOptions, PatchShape};
 use tofu_topo::refine::{refine_73, RefineOptions, RefinePair, PAPER_73_REGIONS};
 
-type Res<T> = Result<T, Box<dyn std::error::Error>>;
+#[path = "support/faust.rs"]
+mod faust;
+use faust::{faust_symmetry, Res};
 
 const K: usize = 80;
-
-fn read_indices(path: &std::path::Path) -> Res<Vec<usize>> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    text.split_whitespace()
-        .enumerate()
-        .map(|(i, t)| {
-            t.parse::<usize>()
-                .ok()
-                .filter(|v| *v >= 1)
-                .map(|v| v - 1)
-                .ok_or_else(|| {
-                    format!(
-                        "{}: entry {}: '{t}' is not a 1-based index",
-                        path.display(),
-                        i + 1
-                    )
-                    .into()
-                })
-        })
-        .collect()
-}
-
-/// The template's mirror map on the 6890 FAUST vertices (module doc).
-fn faust_symmetry(data: &std::path::Path, template: &TriMesh) -> Res<Vec<usize>> {
-    let corres = data.join("faust_5k").join("corres");
-    let sample = read_indices(&corres.join("sampleID.vts"))?;
-    let vts = read_indices(&corres.join("tr_reg_000.vts"))?;
-    let sym_vts = read_indices(&corres.join("tr_reg_000.sym.vts"))?;
-    let n = template.n_vertices();
-    let mut sample_of_vertex5k = std::collections::HashMap::new();
-    for (j, &v) in vts.iter().enumerate() {
-        sample_of_vertex5k.entry(v).or_insert(j);
-    }
-    let mut sym: Vec<Option<usize>> = vec![None; n];
-    for (k, &a) in sym_vts.iter().enumerate() {
-        if let Some(&j) = sample_of_vertex5k.get(&a) {
-            if sample[k] < n && sample[j] < n {
-                sym[sample[k]] = Some(sample[j]);
-            }
-        }
-    }
-    let known: Vec<usize> = (0..n).filter(|&v| sym[v].is_some()).collect();
-    let p = template.vertices();
-    let d2 = |a: usize, b: usize| (0..3).map(|d| (p[a][d] - p[b][d]).powi(2)).sum::<f64>();
-    Ok((0..n)
-        .map(|v| {
-            sym[v].unwrap_or_else(|| {
-                let near = known
-                    .iter()
-                    .copied()
-                    .min_by(|&a, &b| d2(v, a).total_cmp(&d2(v, b)))
-                    .unwrap_or(v);
-                sym[near].unwrap_or(v)
-            })
-        })
-        .collect())
-}
 
 struct Pair {
     m1: TriMesh,
