@@ -1,9 +1,17 @@
 //! Does the orientation score ([`tofu_fmaps::orientation`]) tell FAUST's ground-truth maps from
 //! their left-right mirror images? For the first pairs of `pairs_100.txt`: the ground truth
 //! (FAUST's registrations share their vertices: the identity) and its mirror image through the
-//! template's symmetry (as `paper_73`), scored at several sizes with the operators of the bench's
-//! matching descriptors (20 WKS + 20 wave-kernel-map columns of template vertex 4661 from 128
-//! eigenpairs), raw or first projected on the `k` basis functions (smoothed).
+//! template's symmetry (as `paper_73`), both also through a 50 x 50 functional map and back, and the
+//! ground truth with local jitter, scored at `k = 50` with the operators of the bench's matching
+//! descriptors (20 WKS + 20 wave-kernel-map columns of template vertex 4661 from 128 eigenpairs),
+//! raw or first projected on the `k` basis functions (smoothed). With `MAP=FILE` (a `p2p_21` as
+//! `tofu match TARGET SOURCE` writes it) that map is scored too, with how many of its vertices lie
+//! within 0.1 sqrt(area) of the ground truth and of the mirror image.
+//!
+//! Measured (first 3 pairs, raw descriptors, `k = 50`): ground truth +0.69 to +0.79, mirror image
+//! -0.39 to -0.44. But the maps that fail on FAUST are mostly *partial* swaps that keep the global
+//! orientation: ZoomOut's map of 016 -> 051 (error 0.33) scores +0.68, with 4597 of its 6890
+//! vertices near the ground truth and 4058 near the mirror image (the torso is near both).
 //!
 //! Run: `cargo run --release -p tofu-topo --example orientation_faust -- [DATA] [N] [PAIRS]`
 //! (DATA defaults to `../shared/data`, N to 5 pairs of PAIRS, `DATA/faust/pairs_100.txt`).
