@@ -599,6 +599,38 @@ impl<'a> RefinePair<'a> {
         }
     }
 
+    /// The continuity energy of each point map of `maps`, converted to `k2 x k1` functional maps
+    /// ([`RefinePair::fmap_12`]), on one common draw of `n` regions per carrying shape (seed `seed`,
+    /// `options.sampling`, `options.carrier`, `options.energy`; the other options are ignored):
+    /// an unsupervised judge between candidate maps of the same pair. A map that sends part of a
+    /// region to one place and the rest elsewhere (a limb sent to its mirror limb while the body
+    /// stays direct) has images with several maxima and a higher energy; a global mirror image is
+    /// exactly as continuous as the right map and scores alike. Cost: the regions (`n` distance
+    /// fields per carrying shape) plus, per map, one conversion (`2 n2 k1 k2` flops) and one
+    /// energy evaluation.
+    ///
+    /// # Errors
+    /// If a map is not a map from shape 2 to shape 1, `n` is 0 or exceeds a shape's vertices, or
+    /// an energy fails (non-finite values).
+    pub fn continuity_of(
+        &self,
+        maps: &[&[usize]],
+        n: usize,
+        seed: u64,
+        options: &RefineOptions,
+    ) -> Result<Vec<f64>, TopoError> {
+        let (mut energies, _, _) = self.round_energies(n, seed, options)?;
+        maps.iter()
+            .map(|p2p| {
+                let c = self.fmap_12(p2p)?;
+                energies
+                    .iter_mut()
+                    .map(|e| e.evaluate(c.as_ref(), None))
+                    .sum::<Result<f64, TopoError>>()
+            })
+            .collect()
+    }
+
     /// The continuity energies of one round: regions on the carrying shapes.
     fn round_energies(
         &self,

@@ -282,3 +282,67 @@ fn patch_family_variants() {
         }
     }
 }
+
+/// The continuity judge ([`RefinePair::continuity_of`]): the ground truth and its global mirror
+/// image are equally continuous (a mirror-symmetric shape), a map with shuffled patches is not; the
+/// same regions judge every map of one call, so the order of the maps does not matter.
+#[test]
+fn continuity_judge_sees_patches_not_mirror_images() {
+    let k = 30;
+    let p = pair(3, k);
+    let n2 = p.s2.mesh.n_vertices();
+    let gt = identity(n2);
+    let mirror: Vec<usize> = gt.iter().map(|&x| p.sym1[x]).collect();
+    let pr = RefinePair::new(
+        &p.s1.basis,
+        &p.s1.graph,
+        &p.s1.geo,
+        &p.s2.basis,
+        &p.s2.graph,
+        &p.s2.geo,
+        k,
+        k,
+    )
+    .unwrap();
+    let judge = RefineOptions {
+        carrier: Carrier::Both,
+        sampling: tofu_topo::refine::SeedSampling::Farthest,
+        ..RefineOptions::default()
+    };
+    for seed in [1u64, 2, 3] {
+        let shuffled = perturbed_p2p_21(
+            &gt,
+            &p.sym1,
+            &p.s2.geo,
+            &PatchOptions {
+                patches: 4,
+                kind: PatchKind::Shuffled,
+                shape: PatchShape::Voronoi { cells: 12 },
+                seed,
+            },
+        )
+        .unwrap()
+        .p2p_21;
+        let e = pr
+            .continuity_of(&[&gt, &mirror, &shuffled], 12, seed, &judge)
+            .unwrap();
+        assert!(
+            e[2] > 2.0 * e[0].max(e[1]),
+            "seed {seed}: truth {}, mirror {}, shuffled {}",
+            e[0],
+            e[1],
+            e[2]
+        );
+        assert!(
+            (e[0] - e[1]).abs() <= 0.5 * e[0].max(e[1]) + 1e-12,
+            "seed {seed}: the truth {} and its mirror image {} differ",
+            e[0],
+            e[1]
+        );
+        let reversed = pr
+            .continuity_of(&[&shuffled, &mirror, &gt], 12, seed, &judge)
+            .unwrap();
+        assert_eq!(reversed, vec![e[2], e[1], e[0]]);
+    }
+    assert!(pr.continuity_of(&[&gt[..3]], 12, 1, &judge).is_err());
+}
