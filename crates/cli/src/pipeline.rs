@@ -10,9 +10,10 @@
 use crate::error::CliError;
 use faer::Mat;
 use std::time::Instant;
-use tofu_fmaps::convert::p2p_21_from_fmap_12;
+use tofu_fmaps::convert::{fmap_12_from_p2p_21, p2p_21_from_fmap_12};
 use tofu_fmaps::descriptors::{matching_descriptors, DescriptorOptions};
 use tofu_fmaps::icp::{icp_refine, IcpOptions};
+use tofu_fmaps::orientation::{orientation_operators, orientation_score};
 use tofu_fmaps::residual::descriptor_residual;
 use tofu_fmaps::solve::{fmap_12_from_descriptors, Descriptors, SolveOptions};
 use tofu_fmaps::zoomout::{zoomout_refine, ZoomOutOptions};
@@ -267,6 +268,41 @@ enum Pick {
     /// worse than it. Small disagreements (where the energy repairs, and the residual cannot see
     /// it) always keep the refined map; only a flip is arbitrated by the landmark.
     Flip,
+    /// As [`Pick::Flip`], but a flip is arbitrated by the orientation score of Ren et al. 2018
+    /// ([`tofu_fmaps::orientation::orientation_score`] over the operators of every matching
+    /// descriptor, at the initial map's size): of two maps in different symmetry classes the one
+    /// that preserves the orientation of the surface is kept, which no symmetric descriptor and
+    /// no continuity energy can tell.
+    Orient,
+    /// The map with the lower continuity energy on a fixed draw of [`JUDGE_REGIONS`] farthest-point
+    /// regions on each shape ([`tofu_topo::refine::RefinePair::continuity_of`], the same for every
+    /// seed): the paper's energy as a judge instead of an objective. It sees maps that send part of
+    /// a region elsewhere (a limb to the mirror limb while the body stays direct), not global
+    /// mirror images.
+    Energy,
+}
+
+/// Regions per shape of [`Pick::Energy`]'s judge.
+const JUDGE_REGIONS: usize = 20;
+
+/// Seed of [`Pick::Energy`]'s judge (the first farthest-point seed), fixed so that every region
+/// seed of a method is judged by the same regions.
+const JUDGE_SEED: u64 = 0x006a_7564_6765;
+
+/// A judge of one point map `p2p_21`.
+type MapJudge<'a> = &'a dyn Fn(&[usize]) -> Result<f64, tofu_fmaps::FmapError>;
+
+/// A judge of several point maps at once (on common regions).
+type MapsJudge<'a> = &'a dyn Fn(&[&[usize]]) -> Result<Vec<f64>, CliError>;
+
+/// The unsupervised judges a pick may consult, each on point maps `p2p_21`.
+struct Judges<'a> {
+    /// The landmarks' descriptor residual (lower is better).
+    residual: MapJudge<'a>,
+    /// The orientation score (higher is better).
+    orientation: MapJudge<'a>,
+    /// The continuity energies of the maps on the judge's regions (lower is better).
+    continuity: MapsJudge<'a>,
 }
 
 /// Fraction of moved vertices that makes [`Pick::Class`] reject the refined map.
@@ -332,7 +368,9 @@ impl Topo {
                         "1" => Pick::Residual,
                         "class" => Pick::Class,
                         "flip" => Pick::Flip,
-                        _ => return Err(bad("0, 1, class or flip")),
+                        "orient" => Pick::Orient,
+                        "energy" => Pick::Energy,
+                        _ => return Err(bad("0, 1, class, flip, orient or energy")),
                     }
                 }
                 "rounds" => t.rounds = int()?,
@@ -404,14 +442,16 @@ impl Topo {
 }
 
 impl Topo {
-    /// Whether `pick` prefers the map without the energy (`ablation`) to the refined one.
+    /// Whether `pick` prefers the map without the energy (`ablation`) to the refined one, by
+    /// the `judges` it consults.
     fn prefer_ablation(
         &self,
         mesh1: &tofu_geometry::mesh::TriMesh,
         ablation: &[usize],
         refined: &[usize],
-        residual: &dyn Fn(&[usize]) -> Result<f64, tofu_fmaps::FmapError>,
+        judges: &Judges<'_>,
     ) -> Result<bool, CliError> {
+        let (residual, orientation) = (judges.residual, judges.orientation);
         Ok(match self.pick {
             Pick::Off => false,
             Pick::Residual => residual(ablation)? < residual(refined)?,
@@ -419,6 +459,14 @@ impl Topo {
             Pick::Flip => {
                 moved_fraction(mesh1, ablation, refined)? > CLASS_FRACTION
                     && residual(ablation)? < residual(refined)?
+            }
+            Pick::Orient => {
+                moved_fraction(mesh1, ablation, refined)? > CLASS_FRACTION
+                    && orientation(ablation)? > orientation(refined)?
+            }
+            Pick::Energy => {
+                let e = (judges.continuity)(&[ablation, refined])?;
+                e[0] < e[1]
             }
         })
     }
@@ -522,13 +570,45 @@ impl Method for Topo {
             (d1, d2)
         };
         let residual = |p2p: &[usize]| descriptor_residual(p2p, d1, d2, &s2.basis.mass);
+        // The orientation score over the operators of every descriptor (the WKS included: the
+        // operators see the orientation whatever the symmetry of the function), at the initial
+        // map's size; the operators are built on first use (only when the maps disagree).
+        let operators = std::cell::RefCell::new(None);
+        let orientation = |p2p: &[usize]| -> Result<f64, tofu_fmaps::FmapError> {
+            let k = k1.min(k2);
+            let mut ops = operators.borrow_mut();
+            if ops.is_none() {
+                let (d1, d2) = (pair.descriptors.d1.as_ref(), pair.descriptors.d2.as_ref());
+                *ops = Some((
+                    orientation_operators(&s1.mesh, &s1.basis, k, d1)?,
+                    orientation_operators(&s2.mesh, &s2.basis, k, d2)?,
+                ));
+            }
+            let (o1, o2) = ops.as_ref().expect("built above");
+            let c = fmap_12_from_p2p_21(p2p, &s1.basis, &s2.basis, k, k)?;
+            orientation_score(c.as_ref(), o1, o2)
+        };
+        let continuity = |maps: &[&[usize]]| -> Result<Vec<f64>, CliError> {
+            let judge = RefineOptions {
+                sampling: SeedSampling::Farthest,
+                carrier: Carrier::Both,
+                energy: MapEnergy::Persist,
+                ..RefineOptions::default()
+            };
+            Ok(rp.continuity_of(maps, JUDGE_REGIONS, JUDGE_SEED, &judge)?)
+        };
+        let judges = Judges {
+            residual: &residual,
+            orientation: &orientation,
+            continuity: &continuity,
+        };
         let ablation = if self.pick == Pick::Off {
             None
         } else {
             ablation
         };
         match ablation {
-            Some(a) if self.prefer_ablation(&s1.mesh, &a.p2p_21, &refined.p2p_21, &residual)? => {
+            Some(a) if self.prefer_ablation(&s1.mesh, &a.p2p_21, &refined.p2p_21, &judges)? => {
                 Ok(a)
             }
             _ => Ok(refined),
@@ -547,7 +627,9 @@ impl Method for Topo {
 /// `cw=W` (the continuity energy itself, default 1); `pick=1` keeps, of the refined map and the
 /// map without the energy from the same start, the one that preserves the landmarks' wave kernel maps
 /// better; `pick=class` keeps the map without the energy when the refined one left its symmetry
-/// class; `pick=flip` does so only when, in addition, it preserves the landmarks better; `draws=N`
+/// class; `pick=flip` does so only when, in addition, it preserves the landmarks better;
+/// `pick=orient` only when, in addition, it preserves the surface's orientation better;
+/// `pick=energy` keeps the map with the lower continuity energy on fixed regions; `draws=N`
 /// keeps the medoid of `N` refinements with independent region draws and the map without the energy.
 pub fn method_by_name(name: &str) -> Result<Box<dyn Method>, CliError> {
     match name {
@@ -635,7 +717,7 @@ mod tests {
         let pick = |name: &str| Topo::parse(&format!("topo:pick={name}")).unwrap();
         // (pick, refined, residual, expected "keep the map without the energy (id)")
         type Res<'a> = &'a dyn Fn(&[usize]) -> Result<f64, tofu_fmaps::FmapError>;
-        let cases: [(&str, &[usize], Res, bool); 12] = [
+        let cases: [(&str, &[usize], Res, bool); 18] = [
             ("0", &flipped, &id_best, false),
             ("1", &near, &id_best, true),
             ("1", &near, &id_worst, false),
@@ -648,10 +730,27 @@ mod tests {
             ("flip", &flipped, &id_best, true),
             ("flip", &flipped, &id_worst, false),
             ("0", &near, &id_best, false),
+            // `orient` reads the orientation score, here minus the residual.
+            ("orient", &near, &id_best, false),
+            ("orient", &near, &id_worst, false),
+            ("orient", &flipped, &id_best, true),
+            ("orient", &flipped, &id_worst, false),
+            ("energy", &near, &id_best, true),
+            ("energy", &flipped, &id_worst, false),
         ];
         for (name, refined, residual, expected) in cases {
+            let orientation = |p: &[usize]| residual(p).map(|r| -r);
+            // `energy` reads the continuity energies, here the residuals.
+            let continuity = |maps: &[&[usize]]| -> Result<Vec<f64>, CliError> {
+                Ok(maps.iter().map(|p| residual(p).unwrap()).collect())
+            };
+            let judges = Judges {
+                residual,
+                orientation: &orientation,
+                continuity: &continuity,
+            };
             let got = pick(name)
-                .prefer_ablation(&mesh, &id, refined, residual)
+                .prefer_ablation(&mesh, &id, refined, &judges)
                 .unwrap();
             assert_eq!(got, expected, "pick={name}");
         }

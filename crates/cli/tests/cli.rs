@@ -502,7 +502,9 @@ fn topo_methods_in_bench_and_match() {
          topo:rounds=2:regions=3:pick=1,topo+zoomout:rounds=2:regions=3:pick=1,\
          topo+zoomout:rounds=2:regions=3:pick=class,topo+zoomout:rounds=2:regions=3:pick=flip,\
          zoomout,topo+zoomout:rounds=2:regions=3:seed=1,topo+zoomout:rounds=2:regions=3:seed=2,\
-         topo+zoomout:rounds=2:regions=3:draws=3,topo:rounds=2:regions=3:draws=2";
+         topo+zoomout:rounds=2:regions=3:draws=3,topo:rounds=2:regions=3:draws=2,\
+         topo+zoomout:rounds=2:regions=3:pick=orient,topo+zoomout:rounds=2:regions=3:pick=energy,\
+         topo:rounds=2:regions=3:pick=energy";
     let o = bench(methods, &out);
     assert!(o.status.success(), "{}", stderr(&o));
     let summary: serde_json::Value =
@@ -538,6 +540,27 @@ fn topo_methods_in_bench_and_match() {
         candidates.contains(&consensus),
         "{consensus} not in {candidates:?}"
     );
+    // A pick returns the refined map or the map without the energy.
+    for (pick, refined, ablation) in [
+        (
+            "topo+zoomout:rounds=2:regions=3:pick=orient",
+            "topo+zoomout:rounds=2:regions=3",
+            "zoomout",
+        ),
+        (
+            "topo+zoomout:rounds=2:regions=3:pick=energy",
+            "topo+zoomout:rounds=2:regions=3",
+            "zoomout",
+        ),
+        (
+            "topo:rounds=2:regions=3:pick=energy",
+            "topo:rounds=2:regions=3",
+            "proj:rounds=2:regions=3",
+        ),
+    ] {
+        let (e, r, a) = (error_of(pick), error_of(refined), error_of(ablation));
+        assert!(e == r || e == a, "{pick}: {e} is neither {r} nor {a}");
+    }
 
     let bad_out = dir.path().join("bad");
     for (m, what) in [
@@ -546,7 +569,7 @@ fn topo_methods_in_bench_and_match() {
         ("topo:energy=area", "energy=area"),
         ("topo:regions=0", "at least 1"),
         ("topo:draws=0", "at least 1"),
-        ("topo:pick=2", "pick=2: 0, 1, class or flip"),
+        ("topo:pick=2", "pick=2: 0, 1, class, flip, orient or energy"),
         ("flip", "unknown method 'flip'"),
     ] {
         let o = bench(m, &bad_out);
