@@ -246,7 +246,8 @@ pub struct Topo {
     pick: Pick,
     /// `draws=N`: refine the same start with `N` independent region draws (seeds `seed N + d`,
     /// `d < N`) and keep the medoid ([`tofu_topo::consensus::medoid`]) of those `N` maps and the map
-    /// without the energy, so that a mirror flip is kept only when most draws agree on it. Default
+    /// without the energy, so that a mirror flip is kept only when most draws agree on it; with
+    /// `pick=energy`, the one of those `N + 1` maps the continuity judge prefers. Default
     /// 1 (one draw, seed `seed`); ignored without iterations (`proj`: every draw is the same).
     draws: usize,
 }
@@ -545,12 +546,32 @@ impl Method for Topo {
         } else {
             None
         };
+        // [`Pick::Energy`]'s judge: the same regions for every candidate and every seed.
+        let continuity = |maps: &[&[usize]]| -> Result<Vec<f64>, CliError> {
+            let judge = RefineOptions {
+                sampling: SeedSampling::Farthest,
+                carrier: Carrier::Both,
+                energy: MapEnergy::Persist,
+                ..RefineOptions::default()
+            };
+            Ok(rp.continuity_of(maps, JUDGE_REGIONS, JUDGE_SEED, &judge)?)
+        };
         let refined = if draws == 1 {
             maps.pop().expect("one draw")
         } else {
             let mut all: Vec<&[usize]> = maps.iter().map(|m| m.p2p_21.as_slice()).collect();
             if let Some(a) = &ablation {
                 all.push(&a.p2p_21);
+            }
+            if self.pick == Pick::Energy {
+                // The judge chooses among all the candidates at once (the first of equal energies).
+                let e = continuity(&all)?;
+                let best = (0..e.len()).fold(0, |b, i| if e[i] < e[b] { i } else { b });
+                return if best == draws {
+                    ablation.ok_or_else(|| CliError::new("internal error: no ablation"))
+                } else {
+                    Ok(maps.swap_remove(best))
+                };
             }
             let best = tofu_topo::consensus::medoid(s1.mesh.vertices(), &all)?;
             if best == draws {
@@ -587,15 +608,6 @@ impl Method for Topo {
             let (o1, o2) = ops.as_ref().expect("built above");
             let c = fmap_12_from_p2p_21(p2p, &s1.basis, &s2.basis, k, k)?;
             orientation_score(c.as_ref(), o1, o2)
-        };
-        let continuity = |maps: &[&[usize]]| -> Result<Vec<f64>, CliError> {
-            let judge = RefineOptions {
-                sampling: SeedSampling::Farthest,
-                carrier: Carrier::Both,
-                energy: MapEnergy::Persist,
-                ..RefineOptions::default()
-            };
-            Ok(rp.continuity_of(maps, JUDGE_REGIONS, JUDGE_SEED, &judge)?)
         };
         let judges = Judges {
             residual: &residual,

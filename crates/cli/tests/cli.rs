@@ -504,7 +504,8 @@ fn topo_methods_in_bench_and_match() {
          zoomout,topo+zoomout:rounds=2:regions=3:seed=1,topo+zoomout:rounds=2:regions=3:seed=2,\
          topo+zoomout:rounds=2:regions=3:draws=3,topo:rounds=2:regions=3:draws=2,\
          topo+zoomout:rounds=2:regions=3:pick=orient,topo+zoomout:rounds=2:regions=3:pick=energy,\
-         topo:rounds=2:regions=3:pick=energy";
+         topo:rounds=2:regions=3:pick=energy,topo:rounds=2:regions=3:pick=energy:draws=2,\
+         topo:rounds=2:regions=3:seed=1";
     let o = bench(methods, &out);
     assert!(o.status.success(), "{}", stderr(&o));
     let summary: serde_json::Value =
@@ -561,6 +562,15 @@ fn topo_methods_in_bench_and_match() {
         let (e, r, a) = (error_of(pick), error_of(refined), error_of(ablation));
         assert!(e == r || e == a, "{pick}: {e} is neither {r} nor {a}");
     }
+    // With draws, the judge chooses among the draws (region seeds 0 and 1) and `proj`.
+    let e = error_of("topo:rounds=2:regions=3:pick=energy:draws=2");
+    let candidates = [
+        "topo:rounds=2:regions=3",
+        "topo:rounds=2:regions=3:seed=1",
+        "proj:rounds=2:regions=3",
+    ]
+    .map(error_of);
+    assert!(candidates.contains(&e), "{e} not in {candidates:?}");
 
     let bad_out = dir.path().join("bad");
     for (m, what) in [
