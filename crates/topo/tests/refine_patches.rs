@@ -8,7 +8,7 @@ mod refine_fixture;
 use refine_fixture::{deformed_pair, pair, Pair};
 use tofu_fmaps::eval::{geodesic_errors, mean};
 use tofu_topo::patches::{perturbed_p2p_21, PatchKind, PatchOptions, PatchShape};
-use tofu_topo::refine::{refine_74, Carrier, RefineOptions, RefinePair};
+use tofu_topo::refine::{refine_74, Carrier, RefineOptions};
 
 fn identity(n: usize) -> Vec<usize> {
     (0..n).collect()
@@ -154,17 +154,7 @@ fn run(
         },
     )
     .unwrap();
-    let pr = RefinePair::new(
-        &p.s1.basis,
-        &p.s1.graph,
-        &p.s1.geo,
-        &p.s2.basis,
-        &p.s2.graph,
-        &p.s2.geo,
-        k,
-        k,
-    )
-    .unwrap();
+    let pr = p.refine_pair(k);
     let c0 = pr.fmap_12(&m.p2p_21).unwrap();
     let area1 = p.s1.mesh.area();
     let err = |p2p: &[usize]| mean(&geodesic_errors(&p.s1.geo, area1, p2p, &gt).unwrap());
@@ -293,17 +283,7 @@ fn continuity_judge_sees_patches_not_mirror_images() {
     let n2 = p.s2.mesh.n_vertices();
     let gt = identity(n2);
     let mirror: Vec<usize> = gt.iter().map(|&x| p.sym1[x]).collect();
-    let pr = RefinePair::new(
-        &p.s1.basis,
-        &p.s1.graph,
-        &p.s1.geo,
-        &p.s2.basis,
-        &p.s2.graph,
-        &p.s2.geo,
-        k,
-        k,
-    )
-    .unwrap();
+    let pr = p.refine_pair(k);
     let judge = RefineOptions {
         carrier: Carrier::Both,
         sampling: tofu_topo::refine::SeedSampling::Farthest,

@@ -18,17 +18,7 @@ use tofu_topo::refine::{
 };
 
 fn ctx(p: &Pair, k: usize) -> RefinePair<'_> {
-    RefinePair::new(
-        &p.s1.basis,
-        &p.s1.graph,
-        &p.s1.geo,
-        &p.s2.basis,
-        &p.s2.graph,
-        &p.s2.geo,
-        k,
-        k,
-    )
-    .unwrap()
+    p.refine_pair(k)
 }
 
 /// A noisy start: the map of the identity with uniform noise (not the constant column on purpose).

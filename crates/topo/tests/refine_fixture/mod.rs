@@ -95,6 +95,23 @@ pub struct Pair {
     pub sym1: Vec<usize>,
 }
 
+impl Pair {
+    /// The pair ready for refinement with `k x k` maps.
+    pub fn refine_pair(&self, k: usize) -> tofu_topo::refine::RefinePair<'_> {
+        tofu_topo::refine::RefinePair::new(
+            &self.s1.basis,
+            &self.s1.graph,
+            &self.s1.geo,
+            &self.s2.basis,
+            &self.s2.graph,
+            &self.s2.geo,
+            k,
+            k,
+        )
+        .unwrap()
+    }
+}
+
 /// Shape 1 = [`mirror_symmetric`], shape 2 = a perturbed copy (vertex noise of `0.15` mean edge
 /// lengths), bases of `k` functions.
 pub fn pair(subdivisions: usize, k: usize) -> Pair {
