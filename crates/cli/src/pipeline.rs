@@ -237,12 +237,13 @@ pub struct Topo {
     options: RefineOptions,
     data_weight: f64,
     then_zoomout: bool,
-    /// `pick=1` / `pick=class`: also compute the map without the energy from the same start
+    /// `pick=...` other than `0`: also compute the map without the energy from the same start
     /// (`proj`'s rounds for `topo`, plain ZoomOut from the initial map for `topo+zoomout`) and keep
-    /// it instead of the refined map when it preserves the landmarks' wave kernel maps better
-    /// ([`descriptor_residual`] on those columns; all columns without landmarks), or (`class`) when
-    /// the refined map left its symmetry class ([`Pick::Class`]): guards against the energy flipping
-    /// a map onto its mirror image, which it cannot tell from the right one.
+    /// it instead of the refined map when the [`Pick`]'s judge prefers it: the landmarks' wave
+    /// kernel maps ([`descriptor_residual`] on those columns; all columns without landmarks), the
+    /// symmetry class, the orientation score or the continuity energy on fixed regions. Guards
+    /// against the energy flipping a map onto its mirror image, which it cannot tell from the
+    /// right one.
     pick: Pick,
     /// `draws=N`: refine the same start with `N` independent region draws (seeds `seed N + d`,
     /// `d < N`) and keep the medoid ([`tofu_topo::consensus::medoid`]) of those `N` maps and the map
