@@ -33,8 +33,9 @@
 //!
 //! `+1` when `C` commutes with every operator (orientation preserved), `-1` when it anti-commutes
 //! (reversed), near 0 when unrelated; `w_j = 2 / (||O1_j||_F^2 + ||O2_j||_F^2)` so that each descriptor
-//! counts alike whatever its scale. It is `1 - r+ / (r+ + r-)` with `r+- = sum_j w_j ||P_j -+ Q_j||^2`
-//! rescaled, i.e. it compares the fit of the map with the fit of its mirror image.
+//! counts alike whatever its scale. It is `(r- - r+) / (r- + r+) = 1 - 2 r+ / (r+ + r-)` with
+//! `r+- = sum_j w_j ||P_j -+ Q_j||^2`, i.e. it compares the fit of the map with the fit of its
+//! mirror image.
 //!
 //! The operators carry low frequencies to higher ones, so a small basis cuts part of `O_f g` off
 //! and weakens the score: on the 1,682-vertex mannequin (WKS descriptors) the ground truth scores
@@ -54,7 +55,7 @@ use tofu_geometry::mesh::TriMesh;
 
 /// The orientation operators `O_f` (`k x k`, module doc) of every column `f` of `descriptors`
 /// (`n x d`, `n` the mesh's vertices) in the first `k` functions of `basis`. Cost
-/// `d (18 n_faces k + 2 n k^2)` flops, parallel over the descriptors (rayon); memory `2 n k` numbers
+/// `d (9 n_faces k + 2 n k^2)` flops, parallel over the descriptors (rayon); memory `2 n k` numbers
 /// per thread and `d k^2` for the result.
 ///
 /// # Errors
