@@ -23,8 +23,11 @@ agreement of our p2p maps with pyFM's (they compute the same argmin; differences
 distance ties/rounding inside the knn backend) and the fraction of vertices mapped to the ground truth.
 
 Run: ROUNDS=3 REPS=3 /work/venv/bin/python bench/fmaps.py   (builds the example in release mode first)
+With WORKDIR=DIR the bases and the initial map are kept in DIR (for `bench_fmaps zoomout DIR 50 100 R`,
+ZoomOut alone, e.g. under a profiler); otherwise in a temporary directory.
 """
 
+import contextlib
 import json
 import os
 import subprocess
@@ -64,7 +67,10 @@ def main():
     subprocess.run(["cargo", "build", "--release", "-q", "-p", "tofu-fmaps", "--example", "bench_fmaps"],
                    cwd=ROOT, check=True)
     exe = os.path.join(ROOT, "target", "release", "examples", "bench_fmaps")
-    with tempfile.TemporaryDirectory() as d:
+    keep = os.environ.get("WORKDIR")
+    if keep:
+        os.makedirs(keep, exist_ok=True)
+    with (contextlib.nullcontext(keep) if keep else tempfile.TemporaryDirectory()) as d:
         info = json.loads(subprocess.run([exe, "basis", PLY1, PLY2, d, str(K_BASIS)], check=True,
                                          capture_output=True, text=True).stdout)
         m1, m2 = np.load(f"{d}/mass1.npy"), np.load(f"{d}/mass2.npy")

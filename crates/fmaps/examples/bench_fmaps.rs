@@ -8,6 +8,9 @@
 //!     reads those files and DIR/fmap0.npy (flat row-major K0 x K0, fmap_12), times (median of REPS)
 //!     p2p_21_from_fmap_12 on fmap0, the nearest-neighbour search alone, and ZoomOut K0 -> K_FINAL;
 //!     writes DIR/p2p_ours.npy and DIR/p2p_zo_ours.npy; prints JSON.
+//! bench_fmaps zoomout DIR K0 K_FINAL REPS
+//!     ZoomOut alone, REPS times, each time printed (for profilers: `perf record ... zoomout ...`,
+//!     `RAYON_NUM_THREADS=1` for one thread); DIR as prepared by `WORKDIR=DIR bench/fmaps.py`.
 //! ```
 
 use faer::Mat;
@@ -23,8 +26,10 @@ use tofu_geometry::eigen::{laplace_beltrami_basis, EigenOptions, Eigenbasis};
 use tofu_geometry::io::read_mesh;
 
 fn read_f64(path: &Path) -> Result<Vec<f64>, Box<dyn Error>> {
-    let npy = npyz::NpyFile::new(BufReader::new(File::open(path)?))?;
-    Ok(npy.into_vec::<f64>()?)
+    let what = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    let file = File::open(path).map_err(|e| what(&e))?;
+    let npy = npyz::NpyFile::new(BufReader::new(file)).map_err(|e| what(&e))?;
+    Ok(npy.into_vec::<f64>().map_err(|e| what(&e))?)
 }
 
 fn median(mut xs: Vec<f64>) -> f64 {
@@ -139,9 +144,32 @@ fn main() -> Result<(), Box<dyn Error>> {
                 })
             );
         }
+        Some("zoomout") if args.len() == 6 => {
+            // ZoomOut alone, for profilers: REPS runs, each time printed.
+            let dir = PathBuf::from(&args[2]);
+            let k0: usize = args[3].parse()?;
+            let k_final: usize = args[4].parse()?;
+            let reps: usize = args[5].parse()?;
+            let b1 = read_basis(&dir, "1")?;
+            let b2 = read_basis(&dir, "2")?;
+            let flat = read_f64(&dir.join("fmap0.npy"))?;
+            if flat.len() != k0 * k0 {
+                return Err(
+                    format!("fmap0.npy has {} values, expected {k0} x {k0}", flat.len()).into(),
+                );
+            }
+            let c0 = Mat::from_fn(k0, k0, |i, j| flat[i * k0 + j]);
+            let opts = ZoomOutOptions::from_to(k0, k_final);
+            for _ in 0..reps {
+                let (t, zo) = time_it(1, || zoomout_refine(c0.as_ref(), &b1, &b2, &opts));
+                zo?;
+                println!("zoomout {t:.3} s");
+            }
+        }
         _ => {
             return Err(
-                "usage: bench_fmaps basis PLY1 PLY2 DIR K | bench_fmaps run DIR K0 K_FINAL REPS"
+                "usage: bench_fmaps basis PLY1 PLY2 DIR K | bench_fmaps run DIR K0 K_FINAL REPS | \
+                 bench_fmaps zoomout DIR K0 K_FINAL REPS"
                     .into(),
             );
         }
