@@ -78,6 +78,40 @@ fn read_basis(dir: &Path, tag: &str) -> Result<Eigenbasis, Box<dyn Error>> {
     })
 }
 
+/// The inputs of `run` and `zoomout`: `DIR K0 K_FINAL REPS`, both bases and `DIR/fmap0.npy`.
+struct Inputs {
+    dir: PathBuf,
+    k0: usize,
+    k_final: usize,
+    reps: usize,
+    b1: Eigenbasis,
+    b2: Eigenbasis,
+    c0: Mat<f64>,
+}
+
+fn read_inputs(args: &[String]) -> Result<Inputs, Box<dyn Error>> {
+    let dir = PathBuf::from(&args[2]);
+    let k0: usize = args[3].parse()?;
+    let k_final: usize = args[4].parse()?;
+    let reps: usize = args[5].parse()?;
+    let b1 = read_basis(&dir, "1")?;
+    let b2 = read_basis(&dir, "2")?;
+    let flat = read_f64(&dir.join("fmap0.npy"))?;
+    if flat.len() != k0 * k0 {
+        return Err(format!("fmap0.npy has {} values, expected {k0} x {k0}", flat.len()).into());
+    }
+    let c0 = Mat::from_fn(k0, k0, |i, j| flat[i * k0 + j]);
+    Ok(Inputs {
+        dir,
+        k0,
+        k_final,
+        reps,
+        b1,
+        b2,
+        c0,
+    })
+}
+
 fn main() -> Result<(), Box<dyn Error>> {
     let args: Vec<String> = std::env::args().collect();
     match args.get(1).map(String::as_str) {
@@ -99,19 +133,15 @@ fn main() -> Result<(), Box<dyn Error>> {
             );
         }
         Some("run") if args.len() == 6 => {
-            let dir = PathBuf::from(&args[2]);
-            let k0: usize = args[3].parse()?;
-            let k_final: usize = args[4].parse()?;
-            let reps: usize = args[5].parse()?;
-            let b1 = read_basis(&dir, "1")?;
-            let b2 = read_basis(&dir, "2")?;
-            let flat = read_f64(&dir.join("fmap0.npy"))?;
-            if flat.len() != k0 * k0 {
-                return Err(
-                    format!("fmap0.npy has {} values, expected {k0} x {k0}", flat.len()).into(),
-                );
-            }
-            let c0 = Mat::from_fn(k0, k0, |i, j| flat[i * k0 + j]);
+            let Inputs {
+                dir,
+                k0,
+                k_final,
+                reps,
+                b1,
+                b2,
+                c0,
+            } = read_inputs(&args)?;
             let (t_p2p, p2p) = time_it(reps, || p2p_21_from_fmap_12(c0.as_ref(), &b1, &b2));
             let p2p = p2p?;
             let emb = b1.vectors.subcols(0, k0) * c0.transpose();
@@ -146,19 +176,15 @@ fn main() -> Result<(), Box<dyn Error>> {
         }
         Some("zoomout") if args.len() == 6 => {
             // ZoomOut alone, for profilers: REPS runs, each time printed.
-            let dir = PathBuf::from(&args[2]);
-            let k0: usize = args[3].parse()?;
-            let k_final: usize = args[4].parse()?;
-            let reps: usize = args[5].parse()?;
-            let b1 = read_basis(&dir, "1")?;
-            let b2 = read_basis(&dir, "2")?;
-            let flat = read_f64(&dir.join("fmap0.npy"))?;
-            if flat.len() != k0 * k0 {
-                return Err(
-                    format!("fmap0.npy has {} values, expected {k0} x {k0}", flat.len()).into(),
-                );
-            }
-            let c0 = Mat::from_fn(k0, k0, |i, j| flat[i * k0 + j]);
+            let Inputs {
+                k0,
+                k_final,
+                reps,
+                b1,
+                b2,
+                c0,
+                ..
+            } = read_inputs(&args)?;
             let opts = ZoomOutOptions::from_to(k0, k_final);
             for _ in 0..reps {
                 let (t, zo) = time_it(1, || zoomout_refine(c0.as_ref(), &b1, &b2, &opts));
