@@ -169,14 +169,16 @@ pub fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
     squared_distance_bounded(a, b, f64::INFINITY)
 }
 
+/// The sum of the 8 lanes in [`squared_distance`]'s fixed order.
 ///
 /// The lanes pass through [`std::hint::black_box`] first, an optimisation barrier that costs a
 /// store and a load of eight values: without it LLVM vectorises the loops that fill the lanes with
 /// 128-bit registers, to match this sum's pairing (packed arithmetic in the AVX2 build of the
 /// dual search's tile: 25 256-bit and 245 128-bit operations; AVX-512 build: 25 512-bit); with it
 /// 97 256-bit and 112 128-bit (61 512-bit). Same value either way; on an AVX2 host the search was
-/// not measurably faster (single-thread ZoomOut 50 -> 100 in 1.375 s against 1.404 s, minimum of
-/// 15 runs), so the barrier buys only what the module doc promises: full-width inner loops.
+/// not measurably faster (single-thread ZoomOut 50 -> 100, best of 15 runs: 1.833 s against
+/// 1.775 s without it, on a slow afternoon of the host), so the barrier buys only what the module
+/// doc promises: full-width inner loops.
 #[inline(always)]
 fn combine(l: &[f64; LANES]) -> f64 {
     let l = std::hint::black_box(*l);
