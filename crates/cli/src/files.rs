@@ -92,7 +92,11 @@ pub fn read_matrix(path: &Path) -> Result<Matrix, CliError> {
 
 fn read_npy(bytes: &[u8], path: &Path) -> Result<Matrix, CliError> {
     let bad = |m: String| CliError::new(format!("{}: {m}", path.display()));
-    let npy = npyz::NpyFile::new(bytes).map_err(|e| bad(format!("not a valid .npy file ({e})")))?;
+    let mut cursor = std::io::Cursor::new(bytes);
+    let header = npyz::NpyHeader::from_reader(&mut cursor)
+        .map_err(|e| bad(format!("not a valid .npy file ({e})")))?;
+    let data_bytes = &bytes[cursor.position() as usize..];
+    let npy = npyz::NpyFile::with_header(header, data_bytes);
     let shape = npy.shape().to_vec();
     let order = npy.order();
     let (rows, cols) = match shape.as_slice() {
@@ -107,33 +111,22 @@ fn read_npy(bytes: &[u8], path: &Path) -> Result<Matrix, CliError> {
     let total = rows
         .checked_mul(cols)
         .ok_or_else(|| bad("the declared shape overflows".into()))?;
-    if total > bytes.len() {
-        return Err(bad(format!(
-            "the header declares {total} values but the file has only {} bytes",
-            bytes.len()
-        )));
+    // The data must hold what the header declares: a truncated file or a lying header is refused
+    // before anything is allocated from the declared shape.
+    if let Some(size) = match npy.dtype() {
+        npyz::DType::Plain(ts) => ts.num_bytes(),
+        _ => None,
+    } {
+        let need = total.checked_mul(size);
+        if need.is_none_or(|need| need > data_bytes.len()) {
+            return Err(bad(format!(
+                "the header declares {rows} x {cols} values of {size} bytes, but the file holds \
+                 only {} bytes of data",
+                data_bytes.len()
+            )));
+        }
     }
-    let dtype = npy.dtype();
-    let values: Vec<f64> = match dtype.descr().as_str() {
-        "<f8" | ">f8" | "=f8" | "|f8" => npy.into_vec::<f64>(),
-        "<f4" | ">f4" | "=f4" | "|f4" => npy
-            .into_vec::<f32>()
-            .map(|v| v.into_iter().map(f64::from).collect()),
-        d if d.contains('i') && d.ends_with('8') => npy
-            .into_vec::<i64>()
-            .map(|v| v.into_iter().map(|x| x as f64).collect()),
-        d if d.contains('i') && d.ends_with('4') => npy
-            .into_vec::<i32>()
-            .map(|v| v.into_iter().map(f64::from).collect()),
-        d if d.contains('u') && d.ends_with('8') => npy
-            .into_vec::<u64>()
-            .map(|v| v.into_iter().map(|x| x as f64).collect()),
-        d if d.contains('u') && d.ends_with('4') => npy
-            .into_vec::<u32>()
-            .map(|v| v.into_iter().map(f64::from).collect()),
-        d => return Err(bad(format!("unsupported dtype {d} (use float64)"))),
-    }
-    .map_err(|e| bad(format!("cannot read the array data ({e})")))?;
+    let values = npy_values(npy).map_err(bad)?;
     if values.len() != total {
         return Err(bad(format!(
             "expected {total} values, read {}",
@@ -156,6 +149,46 @@ fn read_npy(bytes: &[u8], path: &Path) -> Result<Matrix, CliError> {
         }
     };
     Ok(Matrix { rows, cols, data })
+}
+
+/// The values of a `.npy` array as f64, in file order, whatever its numeric dtype: floats of 2, 4
+/// or 8 bytes, signed and unsigned integers of 1, 2, 4 or 8 bytes (integers above 2^53 lose their
+/// last bits, as in numpy's own `astype(float)`), booleans as 0 / 1; either byte order. Complex,
+/// dates, strings, objects and structured dtypes are refused, naming the dtype.
+fn npy_values(npy: npyz::NpyFile<&[u8]>) -> Result<Vec<f64>, String> {
+    use npyz::{DType, TypeChar};
+    let dtype = npy.dtype();
+    let DType::Plain(ts) = &dtype else {
+        return Err(format!(
+            "unsupported dtype {} (a structured or array dtype; expected numbers)",
+            dtype.descr()
+        ));
+    };
+    fn conv<T: npyz::Deserialize>(
+        npy: npyz::NpyFile<&[u8]>,
+        f: impl Fn(T) -> f64,
+    ) -> Result<Vec<f64>, String> {
+        npy.into_vec::<T>()
+            .map(|v| v.into_iter().map(f).collect())
+            .map_err(|e| format!("cannot read the array data ({e})"))
+    }
+    match (ts.type_char(), ts.size_field()) {
+        (TypeChar::Float, 8) => conv::<f64>(npy, |x| x),
+        (TypeChar::Float, 4) => conv::<f32>(npy, f64::from),
+        (TypeChar::Float, 2) => conv::<half::f16>(npy, f64::from),
+        (TypeChar::Int, 8) => conv::<i64>(npy, |x| x as f64),
+        (TypeChar::Int, 4) => conv::<i32>(npy, f64::from),
+        (TypeChar::Int, 2) => conv::<i16>(npy, f64::from),
+        (TypeChar::Int, 1) => conv::<i8>(npy, f64::from),
+        (TypeChar::Uint, 8) => conv::<u64>(npy, |x| x as f64),
+        (TypeChar::Uint, 4) => conv::<u32>(npy, f64::from),
+        (TypeChar::Uint, 2) => conv::<u16>(npy, f64::from),
+        (TypeChar::Uint, 1) => conv::<u8>(npy, f64::from),
+        (TypeChar::Bool, 1) => conv::<bool>(npy, |b| if b { 1.0 } else { 0.0 }),
+        _ => Err(format!(
+            "unsupported dtype '{ts}' (expected a float, integer or bool array)"
+        )),
+    }
 }
 
 /// Read a vertex function: a `.txt` with one value per line or a 1-D (or `n x 1`) `.npy`.
@@ -307,4 +340,105 @@ pub fn read_diagram_csv(path: &Path) -> Result<Vec<[f64; 2]>, CliError> {
         out.push([get(bi)?, get(di)?]);
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    //! The `.npy` reader on files numpy itself wrote (`tests/fixtures/npy`, made by
+    //! `make_fixtures.py` there) and on the round trip through [`npy_bytes`].
+    use super::*;
+    use std::path::PathBuf;
+
+    fn fixture(name: &str) -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/fixtures/npy")
+            .join(name)
+    }
+
+    fn read(name: &str) -> Result<Matrix, String> {
+        read_matrix(&fixture(name)).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn every_numeric_dtype_and_byte_order_reads() {
+        let signed = [-2.0, -1.0, 0.0, 1.0, 2.0];
+        for t in [
+            "le_f8", "be_f8", "le_f4", "be_f4", "le_f2", "le_i8", "be_i8", "le_i4", "be_i4",
+        ]
+        .iter()
+        .chain(&["le_i2", "i1"])
+        {
+            let m = read(&format!("vec_{t}.npy")).unwrap();
+            assert_eq!((m.rows, m.cols), (5, 1), "{t}");
+            assert_eq!(m.data, signed, "{t}");
+        }
+        for t in ["le_u8", "be_u4", "le_u2", "u1"] {
+            let m = read(&format!("vec_{t}.npy")).unwrap();
+            assert_eq!(m.data, [0.0, 1.0, 2.0, 3.0, 250.0], "{t}");
+        }
+        assert_eq!(read("vec_bool.npy").unwrap().data, [1.0, 0.0, 1.0]);
+        let col = read("col_le_f8.npy").unwrap();
+        assert_eq!((col.rows, col.cols, col.data), (5, 1, signed.to_vec()));
+    }
+
+    #[test]
+    fn c_and_fortran_order_give_the_same_row_major_matrix() {
+        for name in ["mat_c_le_f8", "mat_f_le_f8", "mat_f_be_i4", "mat_c_f4"] {
+            let m = read(&format!("{name}.npy")).unwrap();
+            assert_eq!((m.rows, m.cols), (3, 2), "{name}");
+            assert_eq!(m.data, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0], "{name}");
+        }
+    }
+
+    #[test]
+    fn vectors_accept_n_and_n_by_1_and_refuse_wider_matrices() {
+        assert_eq!(
+            read_vector(&fixture("col_le_f8.npy"), Some(5))
+                .unwrap()
+                .len(),
+            5
+        );
+        assert_eq!(
+            read_vector(&fixture("vec_le_i8.npy"), None).unwrap().len(),
+            5
+        );
+        let e = read_vector(&fixture("mat_c_le_f8.npy"), None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("3 x 2"), "{e}");
+        let e = read_vector(&fixture("vec_le_f8.npy"), Some(6))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("5 values") && e.contains("6 vertices"), "{e}");
+    }
+
+    #[test]
+    fn refusals_are_one_line_naming_the_file() {
+        for (name, what) in [
+            ("bad_complex.npy", "unsupported dtype"),
+            ("bad_string.npy", "unsupported dtype"),
+            ("bad_scalar.npy", "1-D or 2-D"),
+            ("bad_3d.npy", "1-D or 2-D"),
+            ("bad_truncated_data.npy", "only 32 bytes of data"),
+            ("bad_truncated_header.npy", "not a valid .npy file"),
+            ("bad_lying_shape.npy", "1000000000000 x 1 values"),
+        ] {
+            let e = read(name).unwrap_err();
+            assert!(e.contains(name) && e.contains(what), "{name}: {e}");
+            assert!(!e.contains('\n'), "{name}: {e}");
+        }
+    }
+
+    #[test]
+    fn what_tofu_writes_it_reads() {
+        let dir = tempfile::tempdir().unwrap();
+        let data = [0.25, -3.5, 1e-300, 7.0, 8.0, 9.0];
+        for (rows, cols) in [(6, None), (3, Some(2)), (6, Some(1))] {
+            let p = dir.path().join("x.npy");
+            write_atomic(&p, &npy_bytes(&data, rows, cols)).unwrap();
+            let m = read_matrix(&p).unwrap();
+            assert_eq!((m.rows, m.cols), (rows, cols.unwrap_or(1)));
+            assert_eq!(m.data, data);
+        }
+    }
 }

@@ -926,3 +926,25 @@ fn eval_is_exact_by_default() {
     ]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// What `tofu descriptor` writes as `.npy`, `tofu persistence --function` reads: the diagram of
+/// the HKS through the file equals the diagram of `--hks` itself.
+#[test]
+fn a_descriptor_written_as_npy_is_a_function_tofu_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write_mesh(dir.path(), "a.off", 5);
+    let h = dir.path().join("h.npy");
+    let o = tofu(&["descriptor", s(&m), "--hks", "0.01", "-o", s(&h)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (d1, d2) = (dir.path().join("d1.csv"), dir.path().join("d2.csv"));
+    let o = tofu(&["persistence", s(&m), "--function", s(&h), "-o", s(&d1)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = tofu(&["persistence", s(&m), "--hks", "0.01", "-o", s(&d2)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (a, b) = (
+        std::fs::read_to_string(&d1).unwrap(),
+        std::fs::read_to_string(&d2).unwrap(),
+    );
+    assert!(a.lines().count() >= 2);
+    assert_eq!(a, b);
+}
