@@ -24,7 +24,7 @@ Timings (wall clock, seconds):
   5% far pairs     the same map with 5% of the vertices sent far away (ours only; libigl's cost per pair does
                    not depend on the target).
 
-Run: /work/venv/bin/python bench/geodesic_exact.py   (builds the example in release mode first)
+Run: python3 bench/geodesic_exact.py   (builds the example in release mode first)
 """
 
 import json
