@@ -123,6 +123,12 @@ impl Shape {
 
     /// The first `k` eigenpairs, computed once (a larger earlier request is truncated).
     pub fn basis(&mut self, k: usize) -> Result<&Eigenbasis, CliError> {
+        if k == 0 {
+            return Err(CliError::new(format!(
+                "{}: 0 eigenpairs asked for (--hks-k or -k); at least 1 is needed",
+                self.path.display()
+            )));
+        }
         let have = self.basis.as_ref().map_or(0, |b| b.k());
         if have < k {
             let start = Instant::now();

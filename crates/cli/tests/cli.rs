@@ -948,3 +948,75 @@ fn a_descriptor_written_as_npy_is_a_function_tofu_reads() {
     assert!(a.lines().count() >= 2);
     assert_eq!(a, b);
 }
+
+/// Regressions of issue 15: `--hks-k 0` panicked, `bench --limit 0` wrote a summary of no pair
+/// (`"mean_error": -0.0`) and `--methods init,init` two rows per pair under one summary entry.
+/// Each is now one `error:` line, exit 1, and nothing written.
+#[test]
+fn zero_eigenpairs_no_pairs_and_repeated_methods_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = write_mesh(dir.path(), "a.off", 3);
+    let out = dir.path().join("d.csv");
+    for cmd in [
+        vec![
+            "persistence",
+            s(&m),
+            "--hks",
+            "0.01",
+            "--hks-k",
+            "0",
+            "-o",
+            s(&out),
+        ],
+        vec![
+            "simplify",
+            s(&m),
+            "--hks",
+            "0.01",
+            "--hks-k",
+            "0",
+            "-o",
+            s(&out),
+        ],
+    ] {
+        let o = tofu(&cmd);
+        assert_eq!(o.status.code(), Some(1), "{cmd:?}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains("0 eigenpairs") && e.contains("a.off"), "{e}");
+        assert_eq!(
+            e.lines().filter(|l| l.starts_with("error:")).count(),
+            1,
+            "{e}"
+        );
+        assert!(!out.exists());
+    }
+    let data = dir.path().join("data");
+    std::fs::create_dir(&data).unwrap();
+    tofu_geometry::io::write_off(&data.join("s1.off"), &bumpy_sphere(3, 4, 21)).unwrap();
+    tofu_geometry::io::write_off(&data.join("s2.off"), &bumpy_sphere(3, 4, 22)).unwrap();
+    let pairs = dir.path().join("pairs.txt");
+    std::fs::write(&pairs, "s1 s2\n").unwrap();
+    let bench_out = dir.path().join("bench");
+    for (extra, what) in [
+        (["--limit", "0"], "--limit 0"),
+        (
+            ["--methods", "init,zoomout, init"],
+            "'init' is listed twice",
+        ),
+    ] {
+        let mut cmd = vec![
+            "bench",
+            "--data",
+            s(&data),
+            "--pairs",
+            s(&pairs),
+            "-o",
+            s(&bench_out),
+        ];
+        cmd.extend(extra);
+        let o = tofu(&cmd);
+        assert_eq!(o.status.code(), Some(1), "{cmd:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(what), "{}", stderr(&o));
+        assert!(!bench_out.exists(), "{what}: the output folder was created");
+    }
+}

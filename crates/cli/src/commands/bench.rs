@@ -445,6 +445,21 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .split(',')
         .map(|m| method_by_name(m.trim()))
         .collect::<Result<_, _>>()?;
+    // One row per pair and method, one summary entry per method: a method listed twice would give
+    // two rows and one entry.
+    let mut listed: Vec<&str> = args.methods.split(',').map(str::trim).collect();
+    listed.sort_unstable();
+    if let Some(w) = listed.windows(2).find(|w| w[0] == w[1]) {
+        return Err(CliError::new(format!(
+            "--methods: '{}' is listed twice",
+            w[0]
+        )));
+    }
+    if args.limit == Some(0) {
+        return Err(CliError::new(
+            "--limit 0 leaves no pair to run (give at least 1, or leave it out for all pairs)",
+        ));
+    }
     if !matches!(args.gt.as_str(), "identity" | "vts") {
         return Err(CliError::new(format!(
             "--gt must be identity or vts, not '{}'",
