@@ -999,6 +999,7 @@ fn zero_eigenpairs_no_pairs_and_repeated_methods_are_refused() {
     let bench_out = dir.path().join("bench");
     for (extra, what) in [
         (["--limit", "0"], "--limit 0"),
+        (["--jobs", "0"], "--jobs must be at least 1"),
         (
             ["--methods", "init,zoomout, init"],
             "'init' is listed twice",
@@ -1019,4 +1020,46 @@ fn zero_eigenpairs_no_pairs_and_repeated_methods_are_refused() {
         assert!(stderr(&o).contains(what), "{}", stderr(&o));
         assert!(!bench_out.exists(), "{what}: the output folder was created");
     }
+}
+
+/// `--jobs` above the number of cores is capped with a note (1000 workers on 2 cores took 15 times
+/// as long as 2), and the run still succeeds.
+#[test]
+fn bench_caps_its_jobs_at_the_cores() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    std::fs::create_dir(&data).unwrap();
+    tofu_geometry::io::write_off(&data.join("s1.off"), &bumpy_sphere(3, 4, 21)).unwrap();
+    tofu_geometry::io::write_off(&data.join("s2.off"), &bumpy_sphere(3, 4, 22)).unwrap();
+    let pairs = dir.path().join("pairs.txt");
+    std::fs::write(&pairs, "s1 s2\n").unwrap();
+    let out = dir.path().join("bench");
+    let o = tofu(&[
+        "bench",
+        "--data",
+        s(&data),
+        "--pairs",
+        s(&pairs),
+        "--methods",
+        "init",
+        "-k",
+        "20",
+        "--zoomout-to",
+        "30",
+        "--descriptor-k",
+        "30",
+        "--landmark-template",
+        "0",
+        "--jobs",
+        "1000",
+        "-o",
+        s(&out),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("note: --jobs 1000 is more than the"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(out.join("summary.json").is_file());
 }

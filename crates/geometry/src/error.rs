@@ -24,6 +24,15 @@ impl std::fmt::Display for Location {
     }
 }
 
+/// `"line 12: "` before a located message, nothing before one about the whole file (so that an
+/// error reads `a.off: empty file`, not `a.off: : empty file`).
+fn location_prefix(location: &Location) -> String {
+    match location {
+        Location::File => String::new(),
+        l => format!("{l}: "),
+    }
+}
+
 /// Everything that can go wrong on user input in this crate.
 #[derive(Debug, Error)]
 #[non_exhaustive]
@@ -38,7 +47,7 @@ pub enum GeometryError {
         source: std::io::Error,
     },
     /// The file's contents are malformed.
-    #[error("{path}: {location}: {message}")]
+    #[error("{}: {}{}", .path.display(), location_prefix(.location), .message)]
     Parse {
         /// The file (or a name given to an in-memory buffer).
         path: PathBuf,

@@ -517,7 +517,10 @@ fn every_malformed_file_is_a_located_parse_error() {
                 match location {
                     Location::Line(l) => assert!(shown.contains(&format!("line {l}")), "{shown}"),
                     Location::Byte(b) => assert!(shown.contains(&format!("byte {b}")), "{shown}"),
-                    Location::File => {}
+                    // `empty.off: empty file`, not `empty.off: : empty file`.
+                    Location::File => {
+                        assert_eq!(shown, format!("{}: {message}", c.name), "{shown}")
+                    }
                 }
             }
             other => panic!("{}: expected a Parse error, got {other:?}", c.name),

@@ -67,7 +67,7 @@ pub struct Args {
     /// line, corresponding in order); replaces --landmarks, --landmark-template and --landmark-point.
     #[arg(long, conflicts_with_all = ["landmark_template", "landmark_point"])]
     landmark_file: Option<PathBuf>,
-    /// Number of worker threads (default: all cores).
+    /// Number of pairs mapped at once (default and at most: the number of cores).
     #[arg(long)]
     jobs: Option<usize>,
     /// Map size, descriptor protocol and solve weights.
@@ -455,6 +455,17 @@ pub fn run(args: Args) -> Result<(), CliError> {
             w[0]
         )));
     }
+    // More workers than cores only oversubscribes them (each pair's solves are parallel too).
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let jobs = match args.jobs {
+        Some(0) => return Err(CliError::new("--jobs must be at least 1")),
+        Some(j) if j > cores => {
+            eprintln!("note: --jobs {j} is more than the {cores} cores here; using {cores}");
+            cores
+        }
+        Some(j) => j,
+        None => cores,
+    };
     if args.limit == Some(0) {
         return Err(CliError::new(
             "--limit 0 leaves no pair to run (give at least 1, or leave it out for all pairs)",
@@ -497,9 +508,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     std::fs::create_dir_all(&args.output)
         .map_err(|e| CliError::new(format!("{}: cannot create ({e})", args.output.display())))?;
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
+        .num_threads(jobs)
         .build()
-        .map_err(|e| CliError::new(format!("cannot start {:?} threads: {e}", args.jobs)))?;
+        .map_err(|e| CliError::new(format!("cannot start {jobs} threads: {e}")))?;
     let style = ProgressStyle::with_template("{msg:>8} [{bar:40}] {pos}/{len} ETA {eta}")
         .expect("valid template")
         .progress_chars("=> ");
