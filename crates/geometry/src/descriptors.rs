@@ -44,9 +44,14 @@ fn first_nonzero(basis: &Eigenbasis) -> Result<usize, GeometryError> {
         .ok_or_else(|| invalid("the basis has no nonzero eigenvalue".into()))
 }
 
+/// The most values (`n x` energies) a WKS may have: 2^28 f64, 2 GiB.
+pub const MAX_SIGNATURE_VALUES: usize = 1 << 28;
+
 /// The heat kernel signature `HKS(x, t) = sum_i exp(-lambda_i t) phi_i(x)^2` over the `k` basis
 /// functions, `n x times.len()`; with [`Scaling::UnitArea`] `lambda_i -> lambda_i S` and
-/// `phi_i -> phi_i sqrt(S)`. Cost `O(n k T)`.
+/// `phi_i -> phi_i sqrt(S)`. Eigenvalues below `1e-9 lambda_max` (the constant mode, zero up to
+/// rounding) count as exactly zero, so that at large `t` the HKS tends to `phi_0(x)^2` (1 on unit
+/// area) whatever the sign of the rounding. Cost `O(n k T)`.
 ///
 /// # Errors
 /// [`GeometryError::InvalidArgument`] if `times` is empty or a time is not positive and finite.
@@ -71,13 +76,20 @@ pub fn hks(basis: &Eigenbasis, times: &[f64], scaling: Scaling) -> Result<Mat<f6
         }
     };
     // weights[t][i] = exp(-lambda_i ls t)
+    let zero = 1e-9 * basis.eigenvalues.last().copied().unwrap_or(0.0).max(0.0);
     let weights: Vec<Vec<f64>> = times
         .iter()
         .map(|&t| {
             basis
                 .eigenvalues
                 .iter()
-                .map(|&l| (-l * ls * t).exp())
+                // The constant mode's eigenvalue is zero up to rounding (about +-1e-15): a
+                // negative one would grow like exp(|l| t) at large t and a positive one decay,
+                // so eigenvalues below 1e-9 of the largest count as exactly zero.
+                .map(|&l| {
+                    let l = if l < zero { 0.0 } else { l };
+                    (-l * ls * t).exp()
+                })
                 .collect()
         })
         .collect();
@@ -186,6 +198,15 @@ impl WksGrid {
     ) -> Result<Self, GeometryError> {
         if n_energies == 0 {
             return Err(invalid("wks: n_energies must be >= 1".into()));
+        }
+        // The signature is an n x n_energies matrix: refuse what could not be allocated rather
+        // than run out of memory on it.
+        if n_energies.saturating_mul(basis.n()) > MAX_SIGNATURE_VALUES {
+            return Err(invalid(format!(
+                "wks: {n_energies} energies on {} vertices make more than {MAX_SIGNATURE_VALUES} \
+                 values (2 GiB); ask for fewer energies",
+                basis.n()
+            )));
         }
         if !(sigma_factor > 0.0 && sigma_factor.is_finite()) {
             return Err(invalid(format!(

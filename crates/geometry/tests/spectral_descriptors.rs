@@ -3,7 +3,7 @@
 
 use faer::Mat;
 use tofu_geometry::descriptors::{
-    hks, hks_log_times, normalize_columns, wave_kernel_map, wks, Scaling,
+    hks, hks_log_times, normalize_columns, wave_kernel_map, wks, Scaling, WksGrid,
 };
 use tofu_geometry::eigen::{laplace_beltrami_basis, EigenOptions, Eigenbasis};
 use tofu_geometry::shapes::{bump_centres, bumpy_sphere, perturbed, torus, BUMP_WIDTH};
@@ -198,4 +198,37 @@ fn wks_grids_full_and_shrunk() {
         }
     }
     assert!(wave_kernel_map_on_grid(&basis, mesh.n_vertices(), &full).is_err());
+}
+
+/// At very large times the HKS of the unit-area shape tends to `phi_0^2 S = 1`, even when the
+/// constant mode's eigenvalue comes out of the solver slightly off zero (issue 15: -4.4e-15 at
+/// t = 1e16 gave values around 4e33; a positive one gave 1e-156).
+#[test]
+fn hks_at_huge_times_is_bounded_by_one_on_unit_area() {
+    for l0 in [-4.4e-15, 0.0, 4.4e-15] {
+        let mut b = small_basis();
+        b.eigenvalues[0] = l0 / b.area();
+        let h = hks(&b, &[1e16], Scaling::UnitArea).unwrap();
+        for x in 0..h.nrows() {
+            let v = h[(x, 0)];
+            assert!(
+                v.is_finite() && (v - 1.0).abs() < 1e-6,
+                "{l0}: vertex {x}: {v}"
+            );
+        }
+    }
+}
+
+/// A WKS whose `n x energies` matrix could not be allocated is refused up front (issue 15:
+/// `--wks 100000000` grew by 200 MB/s until it aborted).
+#[test]
+fn a_wks_too_large_to_allocate_is_an_error() {
+    let b = small_basis();
+    let e = WksGrid::shrunk(&b, 100_000_000, 7.0)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("100000000 energies") && e.contains("fewer"),
+        "{e}"
+    );
 }
