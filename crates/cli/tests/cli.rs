@@ -30,6 +30,18 @@ fn s(p: &Path) -> &str {
     p.to_str().unwrap()
 }
 
+/// A two-shape benchmark folder `dir/data` (two bumpy spheres on one icosphere, `s1` and `s2`,
+/// identity ground truth) and a pairs file `dir/pairs.txt` holding `pairs`.
+fn bench_dataset(dir: &Path, pairs: &str) -> (PathBuf, PathBuf) {
+    let data = dir.join("data");
+    std::fs::create_dir(&data).unwrap();
+    tofu_geometry::io::write_off(&data.join("s1.off"), &bumpy_sphere(3, 4, 21)).unwrap();
+    tofu_geometry::io::write_off(&data.join("s2.off"), &bumpy_sphere(3, 4, 22)).unwrap();
+    let file = dir.join("pairs.txt");
+    std::fs::write(&file, pairs).unwrap();
+    (data, file)
+}
+
 #[test]
 fn info_reports_a_closed_sphere() {
     let dir = tempfile::tempdir().unwrap();
@@ -407,12 +419,10 @@ fn match_eval_and_bench_on_procedural_shapes() {
         .starts_with("threshold,fraction"));
 
     // bench: two bumpy spheres on one icosphere, identity ground truth.
-    let data = dir.path().join("data");
-    std::fs::create_dir(&data).unwrap();
-    tofu_geometry::io::write_off(&data.join("s1.off"), &bumpy_sphere(3, 4, 21)).unwrap();
-    tofu_geometry::io::write_off(&data.join("s2.off"), &bumpy_sphere(3, 4, 22)).unwrap();
-    let pairs = dir.path().join("pairs.txt");
-    std::fs::write(&pairs, "# source target category\ns1 s2 near\ns2 s1 near\n").unwrap();
+    let (data, pairs) = bench_dataset(
+        dir.path(),
+        "# source target category\ns1 s2 near\ns2 s1 near\n",
+    );
     let bench_out = dir.path().join("bench");
     let o = tofu(&[
         "bench",
@@ -469,12 +479,7 @@ fn match_eval_and_bench_on_procedural_shapes() {
 #[test]
 fn topo_methods_in_bench_and_match() {
     let dir = tempfile::tempdir().unwrap();
-    let data = dir.path().join("data");
-    std::fs::create_dir(&data).unwrap();
-    tofu_geometry::io::write_off(&data.join("s1.off"), &bumpy_sphere(3, 4, 21)).unwrap();
-    tofu_geometry::io::write_off(&data.join("s2.off"), &bumpy_sphere(3, 4, 22)).unwrap();
-    let pairs = dir.path().join("pairs.txt");
-    std::fs::write(&pairs, "s1 s2 near\n").unwrap();
+    let (data, pairs) = bench_dataset(dir.path(), "s1 s2 near\n");
     let bench = |methods: &str, out: &Path| {
         tofu(&[
             "bench",
@@ -990,12 +995,7 @@ fn zero_eigenpairs_no_pairs_and_repeated_methods_are_refused() {
         );
         assert!(!out.exists());
     }
-    let data = dir.path().join("data");
-    std::fs::create_dir(&data).unwrap();
-    tofu_geometry::io::write_off(&data.join("s1.off"), &bumpy_sphere(3, 4, 21)).unwrap();
-    tofu_geometry::io::write_off(&data.join("s2.off"), &bumpy_sphere(3, 4, 22)).unwrap();
-    let pairs = dir.path().join("pairs.txt");
-    std::fs::write(&pairs, "s1 s2\n").unwrap();
+    let (data, pairs) = bench_dataset(dir.path(), "s1 s2\n");
     let bench_out = dir.path().join("bench");
     for (extra, what) in [
         (["--limit", "0"], "--limit 0"),
@@ -1027,12 +1027,7 @@ fn zero_eigenpairs_no_pairs_and_repeated_methods_are_refused() {
 #[test]
 fn bench_caps_its_jobs_at_the_cores() {
     let dir = tempfile::tempdir().unwrap();
-    let data = dir.path().join("data");
-    std::fs::create_dir(&data).unwrap();
-    tofu_geometry::io::write_off(&data.join("s1.off"), &bumpy_sphere(3, 4, 21)).unwrap();
-    tofu_geometry::io::write_off(&data.join("s2.off"), &bumpy_sphere(3, 4, 22)).unwrap();
-    let pairs = dir.path().join("pairs.txt");
-    std::fs::write(&pairs, "s1 s2\n").unwrap();
+    let (data, pairs) = bench_dataset(dir.path(), "s1 s2\n");
     let out = dir.path().join("bench");
     let o = tofu(&[
         "bench",

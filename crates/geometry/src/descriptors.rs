@@ -31,16 +31,21 @@ fn invalid(msg: String) -> GeometryError {
     GeometryError::InvalidArgument(msg)
 }
 
-/// Index of the first eigenvalue above `1e-9 lambda_max`.
-fn first_nonzero(basis: &Eigenbasis) -> Result<usize, GeometryError> {
-    let lmax = basis
+/// `1e-9 lambda_max`: eigenvalues at or below it are zero up to rounding (the constant mode).
+fn zero_threshold(basis: &Eigenbasis) -> f64 {
+    1e-9 * basis
         .eigenvalues
         .iter()
-        .fold(0.0f64, |m, &l| m.max(l.abs()));
+        .fold(0.0f64, |m, &l| m.max(l.abs()))
+}
+
+/// Index of the first eigenvalue above `1e-9 lambda_max`.
+fn first_nonzero(basis: &Eigenbasis) -> Result<usize, GeometryError> {
+    let zero = zero_threshold(basis);
     basis
         .eigenvalues
         .iter()
-        .position(|&l| l > 1e-9 * lmax)
+        .position(|&l| l > zero)
         .ok_or_else(|| invalid("the basis has no nonzero eigenvalue".into()))
 }
 
@@ -76,7 +81,7 @@ pub fn hks(basis: &Eigenbasis, times: &[f64], scaling: Scaling) -> Result<Mat<f6
         }
     };
     // weights[t][i] = exp(-lambda_i ls t)
-    let zero = 1e-9 * basis.eigenvalues.last().copied().unwrap_or(0.0).max(0.0);
+    let zero = zero_threshold(basis);
     let weights: Vec<Vec<f64>> = times
         .iter()
         .map(|&t| {
@@ -85,9 +90,9 @@ pub fn hks(basis: &Eigenbasis, times: &[f64], scaling: Scaling) -> Result<Mat<f6
                 .iter()
                 // The constant mode's eigenvalue is zero up to rounding (about +-1e-15): a
                 // negative one would grow like exp(|l| t) at large t and a positive one decay,
-                // so eigenvalues below 1e-9 of the largest count as exactly zero.
+                // so those at or below the zero threshold count as exactly zero.
                 .map(|&l| {
-                    let l = if l < zero { 0.0 } else { l };
+                    let l = if l <= zero { 0.0 } else { l };
                     (-l * ls * t).exp()
                 })
                 .collect()

@@ -440,21 +440,20 @@ fn mean(v: &[f64]) -> f64 {
 /// Run the benchmark.
 pub fn run(args: Args) -> Result<(), CliError> {
     let start = Instant::now();
-    let methods: Vec<Box<dyn Method>> = args
-        .methods
-        .split(',')
-        .map(|m| method_by_name(m.trim()))
-        .collect::<Result<_, _>>()?;
+    let listed: Vec<&str> = args.methods.split(',').map(str::trim).collect();
     // One row per pair and method, one summary entry per method: a method listed twice would give
     // two rows and one entry.
-    let mut listed: Vec<&str> = args.methods.split(',').map(str::trim).collect();
-    listed.sort_unstable();
-    if let Some(w) = listed.windows(2).find(|w| w[0] == w[1]) {
-        return Err(CliError::new(format!(
-            "--methods: '{}' is listed twice",
-            w[0]
-        )));
+    if let Some(m) = listed
+        .iter()
+        .enumerate()
+        .find_map(|(i, m)| listed[..i].contains(m).then_some(m))
+    {
+        return Err(CliError::new(format!("--methods: '{m}' is listed twice")));
     }
+    let methods: Vec<Box<dyn Method>> = listed
+        .iter()
+        .map(|m| method_by_name(m))
+        .collect::<Result<_, _>>()?;
     // More workers than cores only oversubscribes them (each pair's solves are parallel too).
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = match args.jobs {
