@@ -35,6 +35,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tofu_fmaps::eval::{cumulative_curve, default_thresholds};
+use tofu_formats::dataset::{check_landmarks, read_landmark_file, read_pairs, read_vts, PairSpec};
 
 /// Arguments of `tofu bench`.
 #[derive(ClapArgs)]
@@ -103,48 +104,6 @@ fn parse_landmark_count(s: &str) -> Result<LandmarkCount, String> {
     }
 }
 
-/// One line of the pairs file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PairSpec {
-    /// Source shape name.
-    pub source: String,
-    /// Target shape name.
-    pub target: String,
-    /// Category (`all` when the line has none).
-    pub category: String,
-}
-
-/// Parse a pairs file.
-pub fn read_pairs(path: &Path) -> Result<Vec<PairSpec>, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::new(format!("{}: {e}", path.display())))?;
-    let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let line = line.split('#').next().unwrap_or("").trim();
-        if line.is_empty() {
-            continue;
-        }
-        let cells: Vec<&str> = line.split_whitespace().collect();
-        if cells.len() < 2 || cells.len() > 3 {
-            return Err(CliError::new(format!(
-                "{}: line {}: expected 'SOURCE TARGET [CATEGORY]', found {} fields",
-                path.display(),
-                i + 1,
-                cells.len()
-            )));
-        }
-        out.push(PairSpec {
-            source: cells[0].to_string(),
-            target: cells[1].to_string(),
-            category: cells.get(2).unwrap_or(&"all").to_string(),
-        });
-    }
-    if out.is_empty() {
-        return Err(CliError::new(format!("{}: no pairs", path.display())));
-    }
-    Ok(out)
-}
-
 fn mesh_path(dir: &Path, name: &str) -> Result<PathBuf, CliError> {
     for ext in ["ply", "off", "obj"] {
         let p = dir.join(format!("{name}.{ext}"));
@@ -158,39 +117,14 @@ fn mesh_path(dir: &Path, name: &str) -> Result<PathBuf, CliError> {
     )))
 }
 
-fn read_vts(path: &Path, n: usize) -> Result<Vec<usize>, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::new(format!("{}: {e}", path.display())))?;
-    let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let t = line.trim();
-        if t.is_empty() {
-            continue;
-        }
-        let v: usize = t
-            .parse()
-            .ok()
-            .filter(|&v: &usize| v >= 1 && v <= n)
-            .ok_or_else(|| {
-                CliError::new(format!(
-                    "{}: line {}: '{t}' is not a 1-based vertex of a {n}-vertex mesh",
-                    path.display(),
-                    i + 1
-                ))
-            })?;
-        out.push(v - 1);
-    }
-    Ok(out)
-}
-
 /// Ground-truth points of a shape: the vertex of each point of the ground truth.
 fn gt_points(args: &Args, shape: &PreparedShape) -> Result<Vec<usize>, CliError> {
     match args.gt.as_str() {
         "identity" => Ok((0..shape.mesh.n_vertices()).collect()),
-        "vts" => read_vts(
+        "vts" => Ok(read_vts(
             &args.data.join("corres").join(format!("{}.vts", shape.name)),
             shape.mesh.n_vertices(),
-        ),
+        )?),
         g => Err(CliError::new(format!(
             "--gt must be identity or vts, not '{g}'"
         ))),
@@ -230,57 +164,6 @@ fn first_landmark(args: &Args) -> Result<usize, CliError> {
     }
 }
 
-/// Per-shape landmarks from `--landmark-file`: lines `NAME V1 [V2 ...]` (0-based vertices), the same
-/// number on every line; `#` starts a comment. Vertex ranges are checked against the meshes later
-/// ([`check_landmark_file`]).
-pub fn read_landmark_file(path: &Path) -> Result<HashMap<String, Vec<usize>>, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::new(format!("{}: {e}", path.display())))?;
-    let mut out: HashMap<String, Vec<usize>> = HashMap::new();
-    let mut count = None;
-    for (i, line) in text.lines().enumerate() {
-        let line = line.split('#').next().unwrap_or("").trim();
-        if line.is_empty() {
-            continue;
-        }
-        let at =
-            |what: String| CliError::new(format!("{}: line {}: {what}", path.display(), i + 1));
-        let mut cells = line.split_whitespace();
-        let name = cells
-            .next()
-            .expect("a non-empty line has a field")
-            .to_string();
-        let vertices: Vec<usize> = cells
-            .map(|c| {
-                c.parse()
-                    .map_err(|_| at(format!("'{c}' is not a 0-based vertex index")))
-            })
-            .collect::<Result<_, _>>()?;
-        if vertices.is_empty() {
-            return Err(at(format!(
-                "expected 'NAME V1 [V2 ...]', found only '{name}'"
-            )));
-        }
-        match count {
-            None => count = Some(vertices.len()),
-            Some(c) if c != vertices.len() => {
-                return Err(at(format!(
-                    "{} landmarks, but the first line has {c}: every shape needs the same number",
-                    vertices.len()
-                )))
-            }
-            _ => {}
-        }
-        if out.insert(name.clone(), vertices).is_some() {
-            return Err(at(format!("shape '{name}' is listed twice")));
-        }
-    }
-    if out.is_empty() {
-        return Err(CliError::new(format!("{}: no landmarks", path.display())));
-    }
-    Ok(out)
-}
-
 /// Every shape of the run has landmarks in `file`, each a vertex of its mesh.
 fn check_landmark_file(
     path: &Path,
@@ -290,20 +173,7 @@ fn check_landmark_file(
     let mut names: Vec<&String> = shapes.keys().collect();
     names.sort();
     for name in names {
-        let n = shapes[name].mesh.n_vertices();
-        let l = file.get(name).ok_or_else(|| {
-            CliError::new(format!(
-                "{}: no landmarks for shape '{name}'",
-                path.display()
-            ))
-        })?;
-        if let Some(v) = l.iter().find(|&&v| v >= n) {
-            return Err(CliError::new(format!(
-                "{}: shape '{name}': landmark vertex {v} is out of range (the mesh has {n} \
-                 vertices)",
-                path.display()
-            )));
-        }
+        check_landmarks(path, file, name, shapes[name].mesh.n_vertices())?;
     }
     Ok(())
 }

@@ -8,6 +8,7 @@ use crate::pipeline::{initial_map, method_by_name, Landmarks, PreparedShape};
 use clap::Args as ClapArgs;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use tofu_formats::dataset::read_landmark_pairs;
 
 /// Arguments of `tofu match`.
 #[derive(ClapArgs)]
@@ -31,51 +32,6 @@ pub struct Args {
     /// Output directory: writes p2p_21.txt and fmap_12.txt.
     #[arg(short, long)]
     output: PathBuf,
-}
-
-/// Read `VERTEX1 VERTEX2` lines (0-based) checked against the vertex counts.
-pub fn read_landmark_pairs(
-    path: &Path,
-    n1: usize,
-    n2: usize,
-) -> Result<(Vec<usize>, Vec<usize>), CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::new(format!("{}: {e}", path.display())))?;
-    let (mut l1, mut l2) = (Vec::new(), Vec::new());
-    for (i, line) in text.lines().enumerate() {
-        let line = line.split('#').next().unwrap_or("").trim();
-        if line.is_empty() {
-            continue;
-        }
-        let cells: Vec<&str> = line.split_whitespace().collect();
-        let parse = |j: usize, n: usize| -> Result<usize, CliError> {
-            let c = cells.get(j).ok_or_else(|| {
-                CliError::new(format!(
-                    "{}: line {}: expected two vertex indices",
-                    path.display(),
-                    i + 1
-                ))
-            })?;
-            let v: usize = c.parse().map_err(|_| {
-                CliError::new(format!(
-                    "{}: line {}: '{c}' is not a vertex index",
-                    path.display(),
-                    i + 1
-                ))
-            })?;
-            if v >= n {
-                return Err(CliError::new(format!(
-                    "{}: line {}: vertex {v} is out of range (the mesh has {n} vertices)",
-                    path.display(),
-                    i + 1
-                )));
-            }
-            Ok(v)
-        };
-        l1.push(parse(0, n1)?);
-        l2.push(parse(1, n2)?);
-    }
-    Ok((l1, l2))
 }
 
 /// Compute, refine and write the map.
