@@ -37,6 +37,7 @@ macro_rules! from_error {
 
 from_error!(
     tofu_formats::FormatError,
+    tofu_pipeline::PipelineError,
     tofu_render::RenderError,
     tofu_geometry::GeometryError,
     tofu_persistence::PersistenceError,

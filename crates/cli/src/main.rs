@@ -7,7 +7,7 @@ mod commands;
 mod error;
 mod files;
 mod matching_args;
-mod pipeline;
+mod method_spec;
 mod shape;
 
 use clap::{Parser, Subcommand};

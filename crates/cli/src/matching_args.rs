@@ -3,10 +3,10 @@
 //! once into [`PipelineOptions`].
 
 use crate::error::CliError;
-use crate::pipeline::PipelineOptions;
 use clap::Args as ClapArgs;
 use tofu_fmaps::descriptors::DescriptorOptions;
 use tofu_fmaps::solve::SolveOptions;
+use tofu_pipeline::PipelineOptions;
 
 /// Matching settings (flattened into the commands' arguments).
 #[derive(ClapArgs, Debug, Clone)]
@@ -43,7 +43,7 @@ pub struct MatchingArgs {
     #[arg(long, default_value_t = SolveOptions::default().w_comm)]
     pub w_comm: f64,
     /// Weight of the orientation-preserving term (Ren et al. 2018, pyFM's w_orient); 0 for none.
-    #[arg(long, default_value_t = crate::pipeline::DEFAULT_W_ORIENT)]
+    #[arg(long, default_value_t = tofu_pipeline::DEFAULT_W_ORIENT)]
     pub w_orient: f64,
 }
 

@@ -315,16 +315,16 @@ impl Drop for Outputs {
     }
 }
 
-/// A fresh hidden temporary name beside `path`: `DIR/.NAME.tofu-tmp-PID-N`.
+/// A fresh hidden temporary name beside `path`, ending as `path` does (writers that choose the
+/// format by the extension see the right one): `DIR/.tofu-tmp-PID-N-NAME`.
 fn temp_name(path: &Path) -> PathBuf {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let mut name = std::ffi::OsString::from(".");
-    name.push(path.file_name().unwrap_or_default());
-    name.push(format!(
-        ".tofu-tmp-{}-{}",
+    let mut name = std::ffi::OsString::from(format!(
+        ".tofu-tmp-{}-{}-",
         std::process::id(),
         COUNTER.fetch_add(1, Ordering::Relaxed)
     ));
+    name.push(path.file_name().unwrap_or_default());
     parent(path).join(name)
 }
 

@@ -157,17 +157,9 @@ fn pairs_mode(dir: &std::path::Path, args: &[String]) -> Res<()> {
         println!("{{\"skipped\": \"data absent: {}\"}}", list.display());
         return Ok(());
     }
-    let text = std::fs::read_to_string(&list)?;
-    let pairs: Vec<(String, String)> = text
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
-        .map(|l| {
-            let mut w = l.split_whitespace();
-            (
-                w.next().unwrap_or("").to_string(),
-                w.next().unwrap_or("").to_string(),
-            )
-        })
+    let pairs: Vec<(String, String)> = tofu_formats::dataset::read_pairs(&list)?
+        .into_iter()
+        .map(|p| (p.source, p.target))
         .take(n_pairs)
         .collect();
     let k = 50;

@@ -27,7 +27,7 @@
 use crate::error::CliError;
 use crate::files::write_atomic;
 use crate::matching_args::MatchingArgs;
-use crate::pipeline::{initial_map, method_by_name, Geodesics, Landmarks, Method, PreparedShape};
+use crate::method_spec::method_by_name;
 use clap::Args as ClapArgs;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
@@ -36,6 +36,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tofu_fmaps::eval::{cumulative_curve, default_thresholds};
 use tofu_formats::dataset::{check_landmarks, read_landmark_file, read_pairs, read_vts, PairSpec};
+use tofu_pipeline::evaluate::batched_errors;
+use tofu_pipeline::{initial_map, Geodesics, Landmarks, Method, PreparedShape};
 
 /// Arguments of `tofu bench`.
 #[derive(ClapArgs)]
@@ -75,7 +77,7 @@ pub struct Args {
     #[command(flatten)]
     matching: MatchingArgs,
     /// Geodesic distances of the evaluation: exact (polyhedral, the protocol's) or heat.
-    #[arg(long, value_enum, default_value = "exact")]
+    #[arg(long, default_value = "exact")]
     geodesics: Geodesics,
     /// Use only the first N pairs of the file.
     #[arg(long)]
@@ -90,7 +92,7 @@ pub struct Args {
 pub enum LandmarkCount {
     /// This many landmarks from the ground truth (0: none).
     Count(usize),
-    /// The tips of both shapes ([`crate::pipeline::Landmarks::Tips`]).
+    /// The tips of both shapes ([`tofu_pipeline::Landmarks::Tips`]).
     Auto,
 }
 
@@ -237,7 +239,7 @@ struct Prepared<'a> {
     shapes: HashMap<String, PreparedShape>,
     gt: HashMap<String, Vec<usize>>,
     methods: &'a [Box<dyn Method>],
-    options: &'a crate::pipeline::PipelineOptions,
+    options: &'a tofu_pipeline::PipelineOptions,
     /// `--landmark-file`'s landmarks per shape.
     landmark_file: Option<HashMap<String, Vec<usize>>>,
 }
@@ -253,22 +255,23 @@ fn run_pair(ctx: &Prepared<'_>, spec: &PairSpec) -> Result<PairResult, CliError>
         landmark_file,
     } = ctx;
     let first = *first;
-    let context =
-        |e: CliError| CliError::new(format!("pair {} -> {}: {e}", spec.source, spec.target));
+    let context = |e: &dyn std::fmt::Display| {
+        CliError::new(format!("pair {} -> {}: {e}", spec.source, spec.target))
+    };
     let source = &shapes[&spec.source];
     let target = &shapes[&spec.target];
     let (ps, pt) = (&gt[&spec.source], &gt[&spec.target]);
     if ps.len() != pt.len() {
-        return Err(context(CliError::new(format!(
+        return Err(context(&format!(
             "the ground truth has {} points on the source and {} on the target",
             ps.len(),
             pt.len()
-        ))));
+        )));
     }
     let (l_target, l_source) = match landmark_file {
         Some(file) => (file[&spec.target].clone(), file[&spec.source].clone()),
         None => {
-            let lm = landmark_indices(args, first, source, ps).map_err(context)?;
+            let lm = landmark_indices(args, first, source, ps).map_err(|e| context(&e))?;
             (
                 lm.iter().map(|&i| pt[i]).collect(),
                 lm.iter().map(|&i| ps[i]).collect(),
@@ -281,25 +284,17 @@ fn run_pair(ctx: &Prepared<'_>, spec: &PairSpec) -> Result<PairResult, CliError>
     } else {
         Landmarks::Given(&l_target, &l_source)
     };
-    let pair = initial_map(target, source, landmarks, options).map_err(context)?;
+    let pair = initial_map(target, source, landmarks, options).map_err(|e| context(&e))?;
     let mut seconds = Vec::new();
-    let mut queries = Vec::new();
+    let mut maps = Vec::with_capacity(methods.len());
     for m in methods.iter() {
         let t = Instant::now();
-        let out = m.run(&pair).map_err(context)?;
+        let out = m.run(&pair).map_err(|e| context(&e))?;
         seconds.push(pair.init_seconds + t.elapsed().as_secs_f64());
-        queries.extend(ps.iter().zip(pt).map(|(&s, &g)| (g, out.p2p_21[s])));
+        maps.push(out.p2p_21);
     }
-    let d = target
-        .evaluator(args.geodesics)
-        .map_err(context)?
-        .distances_between(&queries)
-        .map_err(|e| context(e.into()))?;
-    let scale = 1.0 / target.mesh.area().sqrt();
-    let errors = d
-        .chunks(ps.len())
-        .map(|c| c.iter().map(|v| v * scale).collect())
-        .collect();
+    let maps: Vec<&[usize]> = maps.iter().map(Vec::as_slice).collect();
+    let errors = batched_errors(target, args.geodesics, ps, pt, &maps).map_err(|e| context(&e))?;
     Ok(PairResult { errors, seconds })
 }
 

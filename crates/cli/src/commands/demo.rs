@@ -21,7 +21,7 @@
 use crate::error::CliError;
 use crate::files::{diagram_csv, write_atomic, write_matrix};
 use crate::matching_args::MatchingArgs;
-use crate::pipeline::{initial_map, method_by_name, Geodesics, Landmarks, PreparedShape};
+use crate::method_spec::method_by_name;
 use clap::Args as ClapArgs;
 use faer::Mat;
 use std::path::{Path, PathBuf};
@@ -33,6 +33,8 @@ use tofu_geometry::geodesic::{farthest_point_sampling, voronoi_regions};
 use tofu_geometry::io::{write_ply, PlyFormat, VertexAttributes};
 use tofu_persistence::filtration::{persistence, PersistenceOptions};
 use tofu_persistence::{Diagram, Graph};
+use tofu_pipeline::evaluate::batched_errors;
+use tofu_pipeline::{initial_map, Geodesics, Landmarks, PreparedShape};
 use tofu_render::plot::{
     CurveSeries, DiagramPlot, DiagramSeries, EnergyPlot, EnergySeries, ErrorCurvePlot,
 };
@@ -393,20 +395,9 @@ pub fn run(a: Args) -> Result<(), CliError> {
         seconds.push(input.init_seconds + t.elapsed().as_secs_f64());
     }
     // Geodesic errors of every method in one batch of distance fields.
-    let n2 = s2.mesh.n_vertices();
-    let gt = &pair.gt_21;
-    let queries: Vec<(usize, usize)> = maps
-        .iter()
-        .flat_map(|m| (0..n2).map(move |y| (gt[y], m.p2p_21[y])))
-        .collect();
-    let d = s1
-        .evaluator(Geodesics::Exact)?
-        .distances_between(&queries)?;
-    let scale = 1.0 / s1.mesh.area().sqrt();
-    let errors: Vec<Vec<f64>> = d
-        .chunks(n2)
-        .map(|c| c.iter().map(|v| v * scale).collect())
-        .collect();
+    let sources: Vec<usize> = (0..s2.mesh.n_vertices()).collect();
+    let p2p: Vec<&[usize]> = maps.iter().map(|m| m.p2p_21.as_slice()).collect();
+    let errors = batched_errors(&s1, Geodesics::Exact, &sources, &pair.gt_21, &p2p)?;
     let thresholds = default_thresholds();
     let curves: Vec<Vec<f64>> = errors
         .iter()

@@ -2,11 +2,11 @@
 
 use crate::error::CliError;
 use crate::files::write_atomic;
-use crate::pipeline::Geodesics;
 use clap::Args as ClapArgs;
 use std::path::{Path, PathBuf};
 use tofu_fmaps::eval::{cumulative_curve, default_thresholds, geodesic_errors, mean};
 use tofu_geometry::geodesic::{ExactGeodesics, HeatGeodesics};
+use tofu_pipeline::Geodesics;
 
 /// Arguments of `tofu eval`.
 #[derive(ClapArgs)]
@@ -31,7 +31,7 @@ pub struct Args {
     #[arg(long, value_name = "FILE.png|svg")]
     plot: Option<PathBuf>,
     /// Geodesic distances: exact (polyhedral, the protocol's) or heat (the heat method).
-    #[arg(long, value_enum, default_value = "exact")]
+    #[arg(long, default_value = "exact")]
     geodesics: Geodesics,
 }
 

@@ -4,11 +4,12 @@
 use crate::error::CliError;
 use crate::files::write_atomic;
 use crate::matching_args::MatchingArgs;
-use crate::pipeline::{initial_map, method_by_name, Landmarks, PreparedShape};
+use crate::method_spec::method_by_name;
 use clap::Args as ClapArgs;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tofu_formats::dataset::read_landmark_pairs;
+use tofu_pipeline::{initial_map, Landmarks, PreparedShape};
 
 /// Arguments of `tofu match`.
 #[derive(ClapArgs)]

@@ -5,26 +5,9 @@ use tofu_geometry::TriMesh;
 /// The examples' error type.
 pub type Res<T> = Result<T, Box<dyn std::error::Error>>;
 
-/// 1-based whitespace-separated indices (a `.vts` file), made 0-based.
+/// 1-based indices, one per line (a `.vts` file), made 0-based ([`tofu_formats::dataset::read_vts`]).
 pub fn read_indices(path: &std::path::Path) -> Res<Vec<usize>> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    text.split_whitespace()
-        .enumerate()
-        .map(|(i, t)| {
-            t.parse::<usize>()
-                .ok()
-                .filter(|v| *v >= 1)
-                .map(|v| v - 1)
-                .ok_or_else(|| {
-                    format!(
-                        "{}: entry {}: '{t}' is not a 1-based index",
-                        path.display(),
-                        i + 1
-                    )
-                    .into()
-                })
-        })
-        .collect()
+    Ok(tofu_formats::dataset::read_vts(path, usize::MAX)?)
 }
 
 /// The template's mirror map on the 6890 FAUST vertices: `tr_reg_000.sym.vts` of the remeshed
