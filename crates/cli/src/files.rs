@@ -31,7 +31,32 @@ pub fn write_matrix(
 
 pub use tofu_formats::diagram::diagram_csv;
 
-/// Read a diagram's `[birth, death]` points from CSV.
-pub fn read_diagram_csv(path: &Path) -> Result<Vec<[f64; 2]>, CliError> {
-    Ok(tofu_formats::diagram::read_diagram_csv(path)?.points)
+pub use tofu_formats::output::Outputs;
+
+/// The outputs of a command, checked before any work: no output is one of `inputs` (through any
+/// path or link), none is given twice, each lies in an existing folder. Outputs are then written
+/// with [`Outputs::put`] (or [`put_matrix`]) and appear only at [`Outputs::commit`].
+pub fn outputs<'a>(
+    inputs: impl IntoIterator<Item = &'a Path>,
+    outputs: impl IntoIterator<Item = &'a Path>,
+) -> Result<Outputs, CliError> {
+    let mut out = Outputs::new();
+    for i in inputs {
+        out.input(i);
+    }
+    for o in outputs {
+        out.declare(o)?;
+    }
+    Ok(out)
+}
+
+/// Stage a matrix (`cols = Some(c)`) or vector (`None`) as `.npy` or `.txt` (by extension).
+pub fn put_matrix(
+    out: &mut Outputs,
+    path: &Path,
+    data: &[f64],
+    rows: usize,
+    cols: Option<usize>,
+) -> Result<(), CliError> {
+    Ok(out.put(path, matrix_bytes(data, rows, cols, MatrixFormat::of(path)))?)
 }

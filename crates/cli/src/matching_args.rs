@@ -5,7 +5,10 @@
 use crate::error::CliError;
 use clap::Args as ClapArgs;
 use tofu_fmaps::descriptors::DescriptorOptions;
-use tofu_fmaps::solve::SolveOptions;
+use tofu_fmaps::solve::{SolveOptions, MAX_UNKNOWNS};
+
+/// ZoomOut's final size when `--zoomout-to` is not given.
+const DEFAULT_ZOOMOUT_TO: usize = 100;
 use tofu_pipeline::PipelineOptions;
 
 /// Matching settings (flattened into the commands' arguments).
@@ -14,9 +17,9 @@ pub struct MatchingArgs {
     /// Size of the initial functional map (k x k).
     #[arg(short, default_value_t = 50)]
     pub k: usize,
-    /// Final size of ZoomOut.
-    #[arg(long, default_value_t = 100)]
-    pub zoomout_to: usize,
+    /// Final size of ZoomOut (default 100, or -k if larger; at least -k).
+    #[arg(long)]
+    pub zoomout_to: Option<usize>,
     /// Eigenpairs the WKS and wave kernel maps are computed from (pyFM's k_descr).
     #[arg(long, default_value_t = DescriptorOptions::default().k)]
     pub descriptor_k: usize,
@@ -58,6 +61,27 @@ impl MatchingArgs {
         if self.k < 2 {
             return Err(bad("-k", format!("must be at least 2, got {}", self.k)));
         }
+        if self.k * self.k > MAX_UNKNOWNS {
+            return Err(bad(
+                "-k",
+                format!(
+                    "{} is too large: the functional-map solve is dense in its k^2 unknowns, at \
+                     most {MAX_UNKNOWNS} (k <= {}); reach larger sizes with --zoomout-to",
+                    self.k,
+                    MAX_UNKNOWNS.isqrt()
+                ),
+            ));
+        }
+        let zoomout_to = match self.zoomout_to {
+            None => DEFAULT_ZOOMOUT_TO.max(self.k),
+            Some(z) if z < self.k => {
+                return Err(bad(
+                    "--zoomout-to",
+                    format!("{z} is below -k {}: ZoomOut only grows a map", self.k),
+                ))
+            }
+            Some(z) => z,
+        };
         if self.descriptor_k < 2 {
             return Err(bad(
                 "--descriptor-k",
@@ -96,7 +120,7 @@ impl MatchingArgs {
         }
         Ok(PipelineOptions {
             k: self.k,
-            zoomout_to: self.zoomout_to.max(self.k),
+            zoomout_to,
             descriptors: DescriptorOptions {
                 k: self.descriptor_k,
                 n_energies: self.energies,

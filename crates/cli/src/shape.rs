@@ -25,6 +25,11 @@ pub struct FunctionArgs {
 }
 
 impl FunctionArgs {
+    /// The function's file, if it is read from one (an input no output may overwrite).
+    pub fn file(&self) -> Option<&Path> {
+        self.function.as_deref()
+    }
+
     /// The function these options name (exactly one of `--function`, `--hks` must be given).
     pub fn spec(&self) -> Result<FunctionSpec, CliError> {
         FunctionSpec::from_options(self.function.clone(), self.hks)

@@ -89,6 +89,7 @@ impl Method for ZoomOut {
     }
     fn run(&self, pair: &PairInput<'_>) -> Result<MapOutput, PipelineError> {
         let k0 = pair.init_fmap_12.nrows();
+        check_zoomout(k0, pair.options.zoomout_to)?;
         let r = zoomout_refine(
             pair.init_fmap_12.as_ref(),
             &pair.shape1.basis,
@@ -97,6 +98,18 @@ impl Method for ZoomOut {
         )?;
         Ok(r.into())
     }
+}
+
+/// ZoomOut must grow the map: from `k0` to `to > k0` (ZoomOut to its own size would return the
+/// map unchanged under ZoomOut's name).
+pub(crate) fn check_zoomout(k0: usize, to: usize) -> Result<(), PipelineError> {
+    if to <= k0 {
+        return Err(PipelineError::Invalid(format!(
+            "ZoomOut from k = {k0} to zoomout_to = {to} would not change the map: zoomout_to \
+             must exceed k"
+        )));
+    }
+    Ok(())
 }
 
 /// A method and its settings, as data (`{"method": "topo", "rounds": 5, ...}` in JSON).

@@ -39,8 +39,20 @@ impl PreparedShape {
         mesh: TriMesh,
         options: &PipelineOptions,
     ) -> Result<Self, PipelineError> {
+        let (n, need) = (mesh.n_vertices(), options.basis_size());
+        if need >= n {
+            return Err(PipelineError::on(
+                &name,
+                format!(
+                    "the mesh has {n} vertices, too few for the {need} eigenpairs the settings need \
+                     (the largest of k = {}, zoomout_to = {}, descriptor k = {}); lower them \
+                     below {n}",
+                    options.k, options.zoomout_to, options.descriptors.k
+                ),
+            ));
+        }
         let start = Instant::now();
-        let basis = laplace_beltrami_basis(&mesh, options.basis_size(), &EigenOptions::default())
+        let basis = laplace_beltrami_basis(&mesh, need, &EigenOptions::default())
             .and_then(|b| b.unit_area())
             .map_err(|e| PipelineError::on(&name, e))?;
         let basis_seconds = start.elapsed().as_secs_f64();

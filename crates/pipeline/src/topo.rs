@@ -369,6 +369,9 @@ impl Method for Topo {
                 k2,
             )?);
         }
+        if self.then_zoomout {
+            crate::method::check_zoomout(k1, pair.options.zoomout_to)?;
+        }
         let zoom = ZoomOutOptions::from_to(k1, pair.options.zoomout_to);
         // One refinement from the initial map (then ZoomOut, for `topo+zoomout`).
         let refine = |o: &RefineOptions| -> Result<MapOutput, PipelineError> {

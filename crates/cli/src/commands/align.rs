@@ -1,9 +1,9 @@
 //! `tofu align MESH1 FUNCTION1 MESH2 FUNCTION2 [--distance bottleneck|w2] [-k 40] -o OUT.txt
 //! [--render FILE.png]`.
 
-use super::simplify::{print_report, write_diagrams};
+use super::simplify::print_report;
 use crate::error::CliError;
-use crate::files::write_matrix;
+use crate::files::{outputs, put_matrix};
 use crate::shape::{FunctionSpec, Shape};
 use clap::Args as ClapArgs;
 use std::path::PathBuf;
@@ -67,6 +67,27 @@ pub fn run(a: Args) -> Result<(), CliError> {
     }
     let spec1 = FunctionSpec::parse(&a.function1)?;
     let spec2 = FunctionSpec::parse(&a.function2)?;
+    let target_csv = a
+        .diagrams
+        .as_ref()
+        .map(|prefix| PathBuf::from(format!("{}_target.csv", prefix.to_string_lossy())));
+    let declared = [Some(a.output.clone()), a.render.clone(), target_csv.clone()]
+        .into_iter()
+        .flatten()
+        .chain(
+            a.diagrams
+                .iter()
+                .flat_map(|d| super::simplify::diagram_paths(d)),
+        )
+        .collect::<Vec<_>>();
+    let files = [&spec1, &spec2].into_iter().filter_map(|s| match s {
+        FunctionSpec::File(p) => Some(p.as_path()),
+        FunctionSpec::Hks(_) => None,
+    });
+    let inputs = [a.mesh1.as_path(), a.mesh2.as_path()]
+        .into_iter()
+        .chain(files);
+    let mut out = outputs(inputs, declared.iter().map(|p| p.as_path()))?;
     let mut s1 = Shape::load(&a.mesh1)?;
     let mut s2 = Shape::load(&a.mesh2)?;
     let f1 = s1.function(&spec1, a.hks_k)?;
@@ -91,19 +112,15 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let r = align(&g2, b2, &f2, &target_xy, &options, |_| true)?;
     let before = bottleneck(&r.diagram_before.coordinates(), &target_xy)?.distance;
     let after = bottleneck(&r.diagram_after.coordinates(), &target_xy)?.distance;
-    write_matrix(&a.output, &r.function, r.function.len(), None)?;
-    if let Some(prefix) = &a.diagrams {
-        write_diagrams(prefix, &r)?;
-        let p = format!("{}_target.csv", prefix.to_string_lossy());
-        crate::files::write_atomic(
-            &PathBuf::from(p),
-            crate::files::diagram_csv(&target).as_bytes(),
-        )?;
+    super::simplify::check_finished(&r)?;
+    put_matrix(&mut out, &a.output, &r.function, r.function.len(), None)?;
+    if let (Some(prefix), Some(t)) = (&a.diagrams, &target_csv) {
+        super::simplify::put_diagrams(&mut out, prefix, &r)?;
+        out.put(t, crate::files::diagram_csv(&target).into_bytes())?;
     }
     println!("target diagram: {} points", target.len());
     print_report(&a.distance, &r);
     println!("bottleneck distance to the target: {before:.6e} -> {after:.6e}");
-    println!("wrote {}", a.output.display());
     if let Some(p) = &a.render {
         super::render::optimization_figure(
             &[
@@ -117,8 +134,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
                 ("after", &r.diagram_after),
             ],
             &super::simplify::energy_history(&r),
-            p,
+            &out.temp_path(p)?,
         )?;
     }
+    out.commit()?;
+    println!("wrote {}", a.output.display());
     Ok(())
 }

@@ -1,7 +1,7 @@
 //! `tofu basis MESH -k K -o BASIS.npy [--eigenvalues EVALS.npy]`.
 
 use crate::error::CliError;
-use crate::files::write_matrix;
+use crate::files::{outputs, put_matrix};
 use clap::Args as ClapArgs;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -29,6 +29,13 @@ pub struct Args {
 
 /// Compute and write the basis.
 pub fn run(a: Args) -> Result<(), CliError> {
+    let mut out = outputs(
+        [a.mesh.as_path()],
+        [Some(&a.output), a.eigenvalues.as_ref()]
+            .into_iter()
+            .flatten()
+            .map(|p| p.as_path()),
+    )?;
     let mesh = tofu_geometry::io::read_mesh(&a.mesh)?;
     let mass = match a.mass.as_str() {
         "barycentric" => MassKind::Barycentric,
@@ -56,10 +63,11 @@ pub fn run(a: Args) -> Result<(), CliError> {
             rows[i * k + j] = *v;
         }
     }
-    write_matrix(&a.output, &rows, n, Some(k))?;
+    put_matrix(&mut out, &a.output, &rows, n, Some(k))?;
     if let Some(p) = &a.eigenvalues {
-        write_matrix(p, &basis.eigenvalues, k, None)?;
+        put_matrix(&mut out, p, &basis.eigenvalues, k, None)?;
     }
+    out.commit()?;
     println!(
         "{k} eigenpairs of {n} vertices in {seconds:.3} s; eigenvalues {:.6e} .. {:.6e}; max relative residual {max_res:.2e}",
         basis.eigenvalues[0],

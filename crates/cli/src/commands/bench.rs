@@ -25,7 +25,16 @@
 //! points on FAUST); `seconds_per_pair` of a method includes the initial map it starts from.
 
 use crate::error::CliError;
-use crate::files::write_atomic;
+use crate::files::Outputs;
+
+/// The files a run writes into its output folder.
+const OUTPUTS: [&str; 5] = [
+    "summary.json",
+    "curves.csv",
+    "pairs.csv",
+    "curves.png",
+    "report.html",
+];
 use crate::matching_args::MatchingArgs;
 use crate::method_spec::method_by_name;
 use clap::Args as ClapArgs;
@@ -369,8 +378,26 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .iter()
         .map(|n| mesh_path(&args.data, n))
         .collect::<Result<_, _>>()?;
-    std::fs::create_dir_all(&args.output)
-        .map_err(|e| CliError::new(format!("{}: cannot create ({e})", args.output.display())))?;
+    // Every output is declared now and written at the end, all together; the folder (nested
+    // ones too) is created only then.
+    if args.output.exists() && !args.output.is_dir() {
+        return Err(CliError::new(format!(
+            "{}: exists and is not a folder (-o names the output folder)",
+            args.output.display()
+        )));
+    }
+    let mut files = Outputs::new();
+    files.input(&args.pairs);
+    if let Some(p) = &args.landmark_file {
+        files.input(p);
+    }
+    for p in &paths {
+        files.input(p);
+    }
+    files.create_dir(&args.output);
+    for name in OUTPUTS {
+        files.declare(&args.output.join(name))?;
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
@@ -494,13 +521,23 @@ pub fn run(args: Args) -> Result<(), CliError> {
         let row: Vec<String> = curves.iter().map(|c| c[i].to_string()).collect();
         curves_csv.push_str(&format!("{t},{}\n", row.join(",")));
     }
-    write_atomic(
-        &args.output.join("summary.json"),
-        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
+    let out = |name: &str| args.output.join(name);
+    files.put(
+        &out("summary.json"),
+        (serde_json::to_string_pretty(&summary)? + "\n").into_bytes(),
     )?;
-    write_atomic(&args.output.join("curves.csv"), curves_csv.as_bytes())?;
-    write_atomic(&args.output.join("pairs.csv"), pairs_csv.as_bytes())?;
-    write_pictures(&args, &pairs, &names_m, &thresholds, &curves, &summary)?;
+    files.put(&out("curves.csv"), curves_csv.into_bytes())?;
+    files.put(&out("pairs.csv"), pairs_csv.into_bytes())?;
+    write_pictures(
+        &mut files,
+        &args,
+        &pairs,
+        &names_m,
+        &thresholds,
+        &curves,
+        &summary,
+    )?;
+    files.commit()?;
     println!(
         "{} pairs, {} shapes, {:.1} s",
         pairs.len(),
@@ -527,6 +564,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
 /// `OUT/curves.png` (the mean cumulative error curve of every method) and `OUT/report.html` (the
 /// summary table by category, the curves, the command line), self-contained.
 fn write_pictures(
+    files: &mut Outputs,
     args: &Args,
     pairs: &[PairSpec],
     methods: &[&str],
@@ -545,7 +583,8 @@ fn write_pictures(
     )
     .with_title(format!("cumulative geodesic error, {} pairs", pairs.len()));
     let image = plot.to_image()?;
-    image.write_png(&args.output.join("curves.png"))?;
+    let png = image.to_png()?;
+    files.put(&args.output.join("curves.png"), png)?;
     let mut categories: Vec<&str> = pairs.iter().map(|p| p.category.as_str()).collect();
     categories.sort();
     categories.dedup();
@@ -568,7 +607,7 @@ fn write_pictures(
         })
         .collect();
     let command: Vec<String> = std::env::args().collect();
-    Report::new(format!("tofu bench: {}", args.pairs.display()))
+    let report = Report::new(format!("tofu bench: {}", args.pairs.display()))
         .intro(format!(
             "{} pairs of {}, every method from the same initial map; error at a vertex = geodesic \
              distance to the ground truth / sqrt(area) on the target, averaged over the \
@@ -599,6 +638,7 @@ fn write_pictures(
                 ),
             ]),
         )
-        .write(&args.output.join("report.html"))?;
+        .to_html();
+    files.put(&args.output.join("report.html"), report.into_bytes())?;
     Ok(())
 }

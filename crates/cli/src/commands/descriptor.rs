@@ -1,7 +1,7 @@
 //! `tofu descriptor MESH (--hks T1,T2,... | --wks N) [-k K] -o OUT.npy`.
 
 use crate::error::CliError;
-use crate::files::write_matrix;
+use crate::files::{outputs, put_matrix};
 use crate::shape::parse_times;
 use clap::Args as ClapArgs;
 use std::path::PathBuf;
@@ -32,6 +32,7 @@ pub struct Args {
 
 /// Compute and write the descriptor.
 pub fn run(a: Args) -> Result<(), CliError> {
+    let mut out = outputs([a.mesh.as_path()], [a.output.as_path()])?;
     let mesh = tofu_geometry::io::read_mesh(&a.mesh)?;
     let times = match (&a.hks, a.wks) {
         (Some(t), None) => Some(parse_times(t)?),
@@ -63,7 +64,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
             rows[i * c + j] = m[(i, j)];
         }
     }
-    write_matrix(&a.output, &rows, n, Some(c))?;
+    put_matrix(&mut out, &a.output, &rows, n, Some(c))?;
+    out.commit()?;
     println!("wrote {} ({n} x {c})", a.output.display());
     Ok(())
 }

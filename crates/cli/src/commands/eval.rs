@@ -1,7 +1,7 @@
 //! `tofu eval SOURCE TARGET --map FILE [--gt identity|FILE] [--curve OUT.csv] [--plot FILE.png|svg]`.
 
 use crate::error::CliError;
-use crate::files::write_atomic;
+use crate::files::outputs;
 use clap::Args as ClapArgs;
 use std::path::{Path, PathBuf};
 use tofu_fmaps::eval::{cumulative_curve, default_thresholds, geodesic_errors, mean};
@@ -83,6 +83,11 @@ pub fn run(a: Args) -> Result<(), CliError> {
     if let Some(p) = &a.plot {
         super::render::check_plot(p)?;
     }
+    let gt_file = (a.gt != "identity").then(|| Path::new(&a.gt));
+    let inputs = [a.source.as_path(), a.target.as_path(), a.map.as_path()]
+        .into_iter()
+        .chain(gt_file);
+    let mut out = outputs(inputs, a.curve.iter().chain(&a.plot).map(|p| p.as_path()))?;
     let s = tofu_geometry::io::read_mesh(&a.source)?;
     let t = tofu_geometry::io::read_mesh(&a.target)?;
     let (ns, nt) = (s.n_vertices(), t.n_vertices());
@@ -108,7 +113,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         for (x, y) in th.iter().zip(&c) {
             s.push_str(&format!("{x},{y}\n"));
         }
-        write_atomic(p, s.as_bytes())?;
+        out.put(p, s.into_bytes())?;
     }
     println!("mean error: {}", mean(&errors));
     if let Some(p) = &a.plot {
@@ -122,9 +127,12 @@ pub fn run(a: Args) -> Result<(), CliError> {
         let label = format!("{name} (mean {:.4})", mean(&errors));
         tofu_render::ErrorCurvePlot::new(vec![tofu_render::CurveSeries::new(label, th, c)])
             .with_title("cumulative geodesic error")
-            .write(p)
+            .write(&out.temp_path(p)?)
             .map_err(super::render::render_err)?;
-        println!("wrote {}", p.display());
+    }
+    out.commit()?;
+    for p in a.curve.iter().chain(&a.plot) {
+        eprintln!("wrote {}", p.display());
     }
     Ok(())
 }

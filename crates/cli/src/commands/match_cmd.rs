@@ -2,7 +2,7 @@
 //! -o DIR`.
 
 use crate::error::CliError;
-use crate::files::write_atomic;
+use crate::files::Outputs;
 use crate::matching_args::MatchingArgs;
 use crate::method_spec::method_by_name;
 use clap::Args as ClapArgs;
@@ -42,10 +42,25 @@ pub fn run(a: Args) -> Result<(), CliError> {
         m => method_by_name(m)?,
     };
     let options = a.matching.options()?;
-    if !a.output.is_dir() {
-        std::fs::create_dir_all(&a.output)
-            .map_err(|e| CliError::new(format!("{}: cannot create ({e})", a.output.display())))?;
+    if a.output.exists() && !a.output.is_dir() {
+        return Err(CliError::new(format!(
+            "{}: exists and is not a folder (-o names the output folder)",
+            a.output.display()
+        )));
     }
+    let (p2p_path, fmap_path) = (a.output.join("p2p_21.txt"), a.output.join("fmap_12.txt"));
+    let landmark_file = !["auto", "none"].contains(&a.landmarks.as_str());
+    let inputs = [a.mesh1.as_path(), a.mesh2.as_path()]
+        .into_iter()
+        .chain(landmark_file.then(|| Path::new(&a.landmarks)));
+    let mut files = Outputs::new();
+    for i in inputs {
+        files.input(i);
+    }
+    // The folder (nested ones too) is created only when the map is written.
+    files.create_dir(&a.output);
+    files.declare(&p2p_path)?;
+    files.declare(&fmap_path)?;
     let t = Instant::now();
     let m1 = tofu_geometry::io::read_mesh(&a.mesh1)?;
     let m2 = tofu_geometry::io::read_mesh(&a.mesh2)?;
@@ -109,8 +124,9 @@ pub fn run(a: Args) -> Result<(), CliError> {
         fmap.push_str(&row.join(" "));
         fmap.push('\n');
     }
-    write_atomic(&a.output.join("p2p_21.txt"), p2p.as_bytes())?;
-    write_atomic(&a.output.join("fmap_12.txt"), fmap.as_bytes())?;
+    files.put(&p2p_path, p2p.into_bytes())?;
+    files.put(&fmap_path, fmap.into_bytes())?;
+    files.commit()?;
     println!(
         "wrote {}/p2p_21.txt ({} entries: for each vertex of {}, a vertex of {}) and fmap_12.txt ({} x {})",
         a.output.display(),

@@ -2,7 +2,7 @@
 //! [--plot FILE.png|svg]`.
 
 use crate::error::CliError;
-use crate::files::{diagram_csv, write_atomic};
+use crate::files::{diagram_csv, outputs};
 use crate::shape::{FunctionArgs, Shape};
 use clap::Args as ClapArgs;
 use std::path::PathBuf;
@@ -41,6 +41,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
     if let Some(p) = &a.plot {
         super::render::check_plot(p)?;
     }
+    let inputs = std::iter::once(a.mesh.as_path()).chain(a.function.file());
+    let mut out = outputs(inputs, a.output.iter().chain(&a.plot).map(|p| p.as_path()))?;
     let mut shape = Shape::load(&a.mesh)?;
     let f = shape.function(&spec, a.function.hks_k)?;
     let options = PersistenceOptions {
@@ -84,7 +86,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
     };
     match &a.output {
         Some(p) => {
-            write_atomic(p, text.as_bytes())?;
+            out.put(p, text.into_bytes())?;
             eprintln!(
                 "{} points in {:.3} ms; wrote {}",
                 d.len(),
@@ -107,10 +109,11 @@ pub fn run(a: Args) -> Result<(), CliError> {
         };
         tofu_render::DiagramPlot::new(vec![tofu_render::DiagramSeries::from_diagram(label, &d)])
             .with_title(format!("persistence diagram of {name}"))
-            .write(p)
+            .write(&out.temp_path(p)?)
             .map_err(super::render::render_err)?;
         eprintln!("wrote {}", p.display());
     }
+    out.commit()?;
     Ok(())
 }
 

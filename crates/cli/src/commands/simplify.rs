@@ -2,7 +2,7 @@
 
 use super::describe_diagram;
 use crate::error::CliError;
-use crate::files::{diagram_csv, write_atomic, write_matrix};
+use crate::files::{diagram_csv, outputs, put_matrix, Outputs};
 use crate::shape::{FunctionArgs, Shape};
 use clap::Args as ClapArgs;
 use std::path::PathBuf;
@@ -42,6 +42,14 @@ pub fn run(a: Args) -> Result<(), CliError> {
     if let Some(p) = &a.render {
         super::render::check_png(p)?;
     }
+    let diagrams = a.diagrams.as_deref().map(diagram_paths);
+    let declared = [Some(a.output.clone()), a.render.clone()]
+        .into_iter()
+        .flatten()
+        .chain(diagrams.iter().flat_map(|d| d.iter().cloned()))
+        .collect::<Vec<_>>();
+    let inputs = std::iter::once(a.mesh.as_path()).chain(a.function.file());
+    let mut out = outputs(inputs, declared.iter().map(|p| p.as_path()))?;
     let mut shape = Shape::load(&a.mesh)?;
     let f = shape.function(&spec, a.function.hks_k)?;
     let mut options = SimplifyOptions {
@@ -53,12 +61,12 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let graph = shape.graph.clone();
     let basis = shape.basis(a.k.max(a.function.hks_k))?;
     let r = simplify(&graph, basis, &f, &options, |_| true)?;
-    write_matrix(&a.output, &r.function, r.function.len(), None)?;
+    check_finished(&r)?;
+    put_matrix(&mut out, &a.output, &r.function, r.function.len(), None)?;
     if let Some(prefix) = &a.diagrams {
-        write_diagrams(prefix, &r)?;
+        put_diagrams(&mut out, prefix, &r)?;
     }
     print_report("Pers_k", &r);
-    println!("wrote {}", a.output.display());
     if let Some(p) = &a.render {
         super::render::optimization_figure(
             &[
@@ -67,8 +75,26 @@ pub fn run(a: Args) -> Result<(), CliError> {
             ],
             &[("before", &r.diagram_before), ("after", &r.diagram_after)],
             &energy_history(&r),
-            p,
+            &out.temp_path(p)?,
         )?;
+    }
+    out.commit()?;
+    println!("wrote {}", a.output.display());
+    Ok(())
+}
+
+/// An optimisation that ended on a non-finite energy produced no usable function: an error,
+/// with nothing written.
+pub fn check_finished(r: &BasisOptimization) -> Result<(), CliError> {
+    if matches!(r.report.stop, tofu_optim::StopReason::NonFiniteEnergy)
+        || !r.report.energy.is_finite()
+        || r.function.iter().any(|v| !v.is_finite())
+    {
+        return Err(CliError::new(format!(
+            "the optimisation reached a non-finite energy (from {:e}); the function's values \
+             are too large for it — rescale the function",
+            r.report.initial_energy
+        )));
     }
     Ok(())
 }
@@ -78,17 +104,24 @@ pub fn energy_history(r: &BasisOptimization) -> Vec<f64> {
     r.report.history.iter().map(|h| h.energy).collect()
 }
 
-/// Write PREFIX_before.csv and PREFIX_after.csv.
-pub fn write_diagrams(prefix: &std::path::Path, r: &BasisOptimization) -> Result<(), CliError> {
+/// The files of `--diagrams PREFIX`: PREFIX_before.csv and PREFIX_after.csv.
+pub fn diagram_paths(prefix: &std::path::Path) -> [PathBuf; 2] {
     let p = prefix.to_string_lossy();
-    write_atomic(
-        &PathBuf::from(format!("{p}_before.csv")),
-        diagram_csv(&r.diagram_before).as_bytes(),
-    )?;
-    write_atomic(
-        &PathBuf::from(format!("{p}_after.csv")),
-        diagram_csv(&r.diagram_after).as_bytes(),
-    )
+    [
+        PathBuf::from(format!("{p}_before.csv")),
+        PathBuf::from(format!("{p}_after.csv")),
+    ]
+}
+
+/// Stage PREFIX_before.csv and PREFIX_after.csv.
+pub fn put_diagrams(
+    out: &mut Outputs,
+    prefix: &std::path::Path,
+    r: &BasisOptimization,
+) -> Result<(), CliError> {
+    let [before, after] = diagram_paths(prefix);
+    out.put(&before, diagram_csv(&r.diagram_before).into_bytes())?;
+    Ok(out.put(&after, diagram_csv(&r.diagram_after).into_bytes())?)
 }
 
 /// Print the energy, iterations, time and both diagrams.
