@@ -1,0 +1,89 @@
+"""The package's surface: every public name is documented, typed in the stubs with the runtime's
+parameters and defaults, and long calls release the GIL."""
+
+import ast
+import inspect
+import os
+import threading
+import time
+
+import numpy as np
+
+import tofu_shapes
+from tofu_shapes import _native
+from conftest import uv_sphere
+
+PKG = os.path.dirname(tofu_shapes.__file__)
+
+
+def stub_functions():
+    """name -> the first definition (the first overload) of each function in the stubs."""
+    tree = ast.parse(open(os.path.join(PKG, "_native.pyi")).read())
+    out = {}
+    for node in tree.body:
+        if isinstance(node, ast.FunctionDef) and node.name not in out:
+            out[node.name] = node
+        if isinstance(node, ast.ClassDef) and node.name not in out:
+            out[node.name] = node
+    return out
+
+
+def stub_params(fn):
+    a = fn.args
+    names = [x.arg for x in a.posonlyargs + a.args] + [x.arg for x in a.kwonlyargs]
+    pos = a.posonlyargs + a.args
+    defaults = {x.arg: d for x, d in zip(pos[len(pos) - len(a.defaults):], a.defaults)}
+    defaults.update({x.arg: d for x, d in zip(a.kwonlyargs, a.kw_defaults) if d is not None})
+    return names, {k: ast.literal_eval(v) for k, v in defaults.items()}
+
+
+def test_every_public_name_is_documented_and_stubbed():
+    stubs = stub_functions()
+    assert tofu_shapes.__all__, "nothing exported"
+    for name in tofu_shapes.__all__:
+        obj = getattr(tofu_shapes, name)
+        assert obj.__doc__ and len(obj.__doc__) > 80, f"{name} has no docstring"
+        assert name in stubs, f"{name} is not in _native.pyi"
+        assert ast.get_docstring(stubs[name]), f"the stub of {name} has no docstring"
+        if isinstance(stubs[name], ast.FunctionDef):
+            names, defaults = stub_params(stubs[name])
+            sig = inspect.signature(obj)
+            assert names == list(sig.parameters), f"{name}: stub {names} vs runtime {list(sig.parameters)}"
+            for p in sig.parameters.values():
+                if p.default is not inspect.Parameter.empty:
+                    assert p.name in defaults, f"{name}: {p.name} has no default in the stub"
+                    value = p.default
+                    if value is Ellipsis:  # a library constant: its value is in _DEFAULTS
+                        value = _native._DEFAULTS[name][p.name]
+                    assert defaults[p.name] == value, f"{name}: default of {p.name}"
+
+
+def test_py_typed_marker():
+    assert os.path.exists(os.path.join(PKG, "py.typed"))
+
+
+def test_long_calls_release_the_gil():
+    """While laplace_beltrami runs in a thread, the main thread keeps running Python code: the
+    longest pause between two of its steps is a small part of the call's duration."""
+    V, F = uv_sphere(60, 80)  # 4,722 vertices: the Lanczos path, about a second
+    done = threading.Event()
+    seconds = []
+
+    def work():
+        t0 = time.perf_counter()
+        tofu_shapes.laplace_beltrami(V, F, 40)
+        seconds.append(time.perf_counter() - t0)
+        done.set()
+
+    thread = threading.Thread(target=work)
+    last = time.perf_counter()
+    longest = 0.0
+    thread.start()
+    while not done.is_set():
+        now = time.perf_counter()
+        longest = max(longest, now - last)
+        last = now
+        np.sqrt(2.0)
+    thread.join()
+    assert seconds[0] > 0.2, "the call was too short to tell"
+    assert longest < 0.5 * seconds[0], f"main thread stalled {longest:.3f} s of {seconds[0]:.3f} s"
