@@ -6,6 +6,7 @@ use std::fmt;
 #[derive(Debug)]
 pub struct CliError {
     message: String,
+    usage: bool,
 }
 
 impl CliError {
@@ -13,6 +14,25 @@ impl CliError {
     pub fn new(message: impl Into<String>) -> Self {
         CliError {
             message: message.into(),
+            usage: false,
+        }
+    }
+
+    /// A usage error: an option's value out of its domain, or options that cannot go together
+    /// (exit code 2, as for the command lines clap refuses).
+    pub fn usage(message: impl Into<String>) -> Self {
+        CliError {
+            message: message.into(),
+            usage: true,
+        }
+    }
+
+    /// The process exit code: 2 for usage errors, 1 otherwise.
+    pub fn exit_code(&self) -> u8 {
+        if self.usage {
+            2
+        } else {
+            1
         }
     }
 }

@@ -1,7 +1,8 @@
 //! `tofu`: topological function optimisation and continuous shape matching from the command line.
 //!
 //! Each subcommand lives in its own module under `commands/`; this file only parses arguments and
-//! turns any error into one line on standard error and exit code 1 (2 for usage errors, from clap).
+//! turns any error into one line on standard error and exit code 1, or 2 for usage errors (a
+//! command line clap refuses, or an option value outside its domain).
 
 mod commands;
 mod error;
@@ -75,7 +76,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
-            ExitCode::FAILURE
+            ExitCode::from(e.exit_code())
         }
     }
 }

@@ -57,7 +57,7 @@ impl MatchingArgs {
     /// A message naming the option when a size is 0, the descriptors need more eigenpairs than
     /// the basis will hold, or a weight is negative or not finite.
     pub fn options(&self) -> Result<PipelineOptions, CliError> {
-        let bad = |opt: &str, what: String| CliError::new(format!("{opt}: {what}"));
+        let bad = |opt: &str, what: String| CliError::usage(format!("{opt}: {what}"));
         if self.k < 2 {
             return Err(bad("-k", format!("must be at least 2, got {}", self.k)));
         }
@@ -114,7 +114,7 @@ impl MatchingArgs {
             }
         }
         if self.w_desc + self.w_lap + self.w_comm + self.w_orient <= 0.0 {
-            return Err(CliError::new(
+            return Err(CliError::usage(
                 "--w-desc, --w-lap, --w-comm, --w-orient: at least one weight must be positive",
             ));
         }

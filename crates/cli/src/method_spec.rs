@@ -20,7 +20,7 @@ pub fn parse_method(spec: &str) -> Result<MethodSpec, CliError> {
     let base = parts.next().unwrap_or_default();
     let (optimize, then_zoomout) = match base {
         "init" | "icp" | "zoomout" if spec.contains(':') => {
-            return Err(CliError::new(format!(
+            return Err(CliError::usage(format!(
                 "method '{spec}': {base} takes no settings"
             )))
         }
@@ -32,7 +32,7 @@ pub fn parse_method(spec: &str) -> Result<MethodSpec, CliError> {
         "topo+zoomout" => (true, true),
         "proj+zoomout" => (false, true),
         other => {
-            return Err(CliError::new(format!(
+            return Err(CliError::usage(format!(
                 "unknown method '{other}' (known: init, icp, zoomout, topo, proj, topo+zoomout, \
                  proj+zoomout)"
             )))
@@ -46,8 +46,8 @@ pub fn parse_method(spec: &str) -> Result<MethodSpec, CliError> {
     for kv in parts {
         let (key, value) = kv
             .split_once('=')
-            .ok_or_else(|| CliError::new(format!("method '{spec}': '{kv}' is not key=value")))?;
-        let bad = |what: &str| CliError::new(format!("method '{spec}': {key}={value}: {what}"));
+            .ok_or_else(|| CliError::usage(format!("method '{spec}': '{kv}' is not key=value")))?;
+        let bad = |what: &str| CliError::usage(format!("method '{spec}': {key}={value}: {what}"));
         let int = || {
             value
                 .parse::<usize>()
@@ -116,7 +116,7 @@ pub fn parse_method(spec: &str) -> Result<MethodSpec, CliError> {
                 }
             }
             _ => {
-                return Err(CliError::new(format!(
+                return Err(CliError::usage(format!(
                     "method '{spec}': unknown setting '{key}' (known: seed, rounds, regions, \
                      iters, data, lap, prox, cw, energy, carrier, sampling, conversion, pick, \
                      draws)"
@@ -129,7 +129,9 @@ pub fn parse_method(spec: &str) -> Result<MethodSpec, CliError> {
 
 /// The method `spec` names, reported under `spec` itself.
 pub fn method_by_name(spec: &str) -> Result<Box<dyn Method>, CliError> {
-    Ok(parse_method(spec)?.build(spec)?)
+    parse_method(spec)?
+        .build(spec)
+        .map_err(|e| CliError::usage(e.to_string()))
 }
 
 #[cfg(test)]

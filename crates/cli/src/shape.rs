@@ -62,7 +62,7 @@ impl FunctionSpec {
                 check_time(t)?;
                 Ok(FunctionSpec::Hks(t))
             }
-            _ => Err(CliError::new(
+            _ => Err(CliError::usage(
                 "give exactly one of --function FILE or --hks T",
             )),
         }
@@ -73,7 +73,7 @@ fn check_time(t: f64) -> Result<f64, CliError> {
     if t.is_finite() && t > 0.0 {
         Ok(t)
     } else {
-        Err(CliError::new(format!(
+        Err(CliError::usage(format!(
             "HKS time must be a positive number, got {t}"
         )))
     }
@@ -83,7 +83,7 @@ fn parse_time(s: &str) -> Result<f64, CliError> {
     let t: f64 = s
         .trim()
         .parse()
-        .map_err(|_| CliError::new(format!("'{s}' is not a number (HKS time)")))?;
+        .map_err(|_| CliError::usage(format!("'{s}' is not a number (HKS time)")))?;
     check_time(t)
 }
 

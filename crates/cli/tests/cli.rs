@@ -335,8 +335,10 @@ fn bad_input_fails_cleanly() {
         let o = tofu(&args);
         assert!(!o.status.success(), "{args:?} succeeded");
         let err = stderr(&o);
-        let last = err.lines().last().unwrap_or("");
-        assert!(last.starts_with("error: "), "{args:?}: stderr {err:?}");
+        // One `error:` line (clap adds a hint line after its own errors).
+        let errors: Vec<&str> = err.lines().filter(|l| l.starts_with("error: ")).collect();
+        assert_eq!(errors.len(), 1, "{args:?}: stderr {err:?}");
+        let last = errors[0];
         assert!(
             last.contains(needle),
             "{args:?}: '{last}' does not mention '{needle}'"
@@ -588,7 +590,8 @@ fn topo_methods_in_bench_and_match() {
         ("flip", "unknown method 'flip'"),
     ] {
         let o = bench(m, &bad_out);
-        assert_eq!(o.status.code(), Some(1), "{m}");
+        // A method's settings are an option's value: a usage error.
+        assert_eq!(o.status.code(), Some(2), "{m}");
         assert!(stderr(&o).contains(what), "{m}: {}", stderr(&o));
         assert!(!bad_out.join("summary.json").exists(), "{m}");
     }
@@ -1016,7 +1019,7 @@ fn zero_eigenpairs_no_pairs_and_repeated_methods_are_refused() {
         ];
         cmd.extend(extra);
         let o = tofu(&cmd);
-        assert_eq!(o.status.code(), Some(1), "{cmd:?}: {}", stderr(&o));
+        assert_eq!(o.status.code(), Some(2), "{cmd:?}: {}", stderr(&o));
         assert!(stderr(&o).contains(what), "{}", stderr(&o));
         assert!(!bench_out.exists(), "{what}: the output folder was created");
     }

@@ -25,8 +25,17 @@ fn mesh(dir: &Path, name: &str, subdivisions: usize) -> PathBuf {
 
 /// A failure: exit code 1, one `error:` line containing `want`.
 fn fails_with(o: &Output, want: &str) {
+    fails_with_code(o, want, 1);
+}
+
+/// A usage error (an option's value): exit code 2, one `error:` line containing `want`.
+fn usage_error(o: &Output, want: &str) {
+    fails_with_code(o, want, 2);
+}
+
+fn fails_with_code(o: &Output, want: &str, code: i32) {
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(o.status.code(), Some(code), "{err}");
     let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
     assert_eq!(lines.len(), 1, "{err}");
     assert!(lines[0].contains(want), "wanted '{want}' in: {err}");
@@ -233,7 +242,7 @@ fn match_checks_everything_before_creating_its_folder() {
         "-o",
         s(&out),
     ]);
-    fails_with(&o, "--zoomout-to: 20 is below -k 50");
+    usage_error(&o, "--zoomout-to: 20 is below -k 50");
     // The dense solve's limit is named at once, not after the bases.
     fails_with(
         &tofu(&["match", s(&a), s(&b), "-k", "200", "-o", s(&out)]),

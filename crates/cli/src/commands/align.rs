@@ -57,7 +57,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         "bottleneck" => AlignDistance::Bottleneck,
         "w2" => AlignDistance::Wasserstein2,
         d => {
-            return Err(CliError::new(format!(
+            return Err(CliError::usage(format!(
                 "--distance must be bottleneck or w2, not '{d}'"
             )))
         }

@@ -41,7 +41,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         "barycentric" => MassKind::Barycentric,
         "voronoi" => MassKind::VoronoiMixed,
         m => {
-            return Err(CliError::new(format!(
+            return Err(CliError::usage(format!(
                 "--mass must be barycentric or voronoi, not '{m}'"
             )))
         }

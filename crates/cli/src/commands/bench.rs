@@ -136,7 +136,7 @@ fn gt_points(args: &Args, shape: &PreparedShape) -> Result<Vec<usize>, CliError>
             &args.data.join("corres").join(format!("{}.vts", shape.name)),
             shape.mesh.n_vertices(),
         )?),
-        g => Err(CliError::new(format!(
+        g => Err(CliError::usage(format!(
             "--gt must be identity or vts, not '{g}'"
         ))),
     }
@@ -322,7 +322,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .enumerate()
         .find_map(|(i, m)| listed[..i].contains(m).then_some(m))
     {
-        return Err(CliError::new(format!("--methods: '{m}' is listed twice")));
+        return Err(CliError::usage(format!("--methods: '{m}' is listed twice")));
     }
     let methods: Vec<Box<dyn Method>> = listed
         .iter()
@@ -331,7 +331,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     // More workers than cores only oversubscribes them (each pair's solves are parallel too).
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = match args.jobs {
-        Some(0) => return Err(CliError::new("--jobs must be at least 1")),
+        Some(0) => return Err(CliError::usage("--jobs must be at least 1")),
         Some(j) if j > cores => {
             eprintln!("note: --jobs {j} is more than the {cores} cores here; using {cores}");
             cores
@@ -340,12 +340,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
         None => cores,
     };
     if args.limit == Some(0) {
-        return Err(CliError::new(
+        return Err(CliError::usage(
             "--limit 0 leaves no pair to run (give at least 1, or leave it out for all pairs)",
         ));
     }
     if !matches!(args.gt.as_str(), "identity" | "vts") {
-        return Err(CliError::new(format!(
+        return Err(CliError::usage(format!(
             "--gt must be identity or vts, not '{}'",
             args.gt
         )));

@@ -36,10 +36,10 @@ pub fn run(a: Args) -> Result<(), CliError> {
     let mesh = tofu_geometry::io::read_mesh(&a.mesh)?;
     let times = match (&a.hks, a.wks) {
         (Some(t), None) => Some(parse_times(t)?),
-        (None, Some(0)) => return Err(CliError::new("--wks needs at least 1 energy")),
+        (None, Some(0)) => return Err(CliError::usage("--wks needs at least 1 energy")),
         (None, Some(_)) => None,
         _ => {
-            return Err(CliError::new(
+            return Err(CliError::usage(
                 "give exactly one of --hks T1,T2,... or --wks N",
             ))
         }
