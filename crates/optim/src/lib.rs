@@ -81,7 +81,7 @@
 //! ## Why hand-written
 //!
 //! argmin's L-BFGS would be the natural choice, but argmin-math supports only faer <= 0.23 (the
-//! workspace is on faer 0.24; see DESIGN.md), its `Vec<f64>` backend has no projected variant, and
+//! workspace is on faer 0.24), its `Vec<f64>` backend has no projected variant, and
 //! we need the monotone guarantees above to be ours to state and test. The whole crate is a few
 //! hundred lines of `f64` slices with no dependencies beyond `thiserror` and `serde`.
 #![deny(missing_docs)]

@@ -50,7 +50,7 @@
 //!
 //! # Pairs
 //! [`body_pair`] returns two posed bodies and the ground truth in the direction of the rest of
-//! tofu (`p2p_21`, see the workspace's DESIGN.md): `gt_21[i]` is the vertex of shape 1 that vertex
+//! tofu (`p2p_21`, see docs/architecture.md): `gt_21[i]` is the vertex of shape 1 that vertex
 //! `i` of shape 2 corresponds to. Shape 2's vertices are shuffled by default so that the identity
 //! is never the answer; it can also be **remeshed** (built from the other cage, a different
 //! connectivity and vertex count) and given another [`Physique`] (a non-isometric pair).
