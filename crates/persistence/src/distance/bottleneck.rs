@@ -36,9 +36,10 @@
 //! the value gudhi's exact mode (`e = 0`) returns.
 
 use super::kdtree::KdTree;
+use super::wasserstein::{check_ground, Ground};
 use super::{
-    diag_linf, linf, match_essential, sort_pairs, split, BottleneckResult, MatchPair, Matching,
-    SplitMix,
+    diag_linf, linf, match_essential, prescale, short, sort_pairs, split, unscale,
+    BottleneckResult, MatchPair, Matching, SplitMix,
 };
 use crate::PersistenceError;
 
@@ -57,16 +58,65 @@ const INF: u32 = u32::MAX;
 /// `O(log(nm) sqrt(N) N log N)` for `N = n + m` (much less in practice thanks to warm starts).
 ///
 /// # Errors
-/// [`PersistenceError::InvalidPoint`] for a NaN coordinate or an infinite birth.
+/// [`PersistenceError::InvalidPoint`] for a NaN coordinate or an infinite birth;
+/// [`PersistenceError::InvalidArgument`] if the distance is finite but beyond `f64::MAX` (only
+/// possible for infinite points whose births are near `-1e308` and `+1e308`).
 pub fn bottleneck(a: &[[f64; 2]], b: &[[f64; 2]]) -> Result<BottleneckResult, PersistenceError> {
+    with_essential(a, b, "bottleneck distance", bottleneck_finite)
+}
+
+/// Bottleneck distance with ground metric `L_q`, `d_{B,q}(a, b) = min_μ max_x ||x - μ(x)||_q`
+/// (distance to the diagonal `|b - d| / 2 · 2^{1/q}`): the Wasserstein distance `W_{∞,q}`, the
+/// limit of [`wasserstein`](super::wasserstein())`(a, b, p, q)` as `p → ∞`; for `q = ∞` exactly
+/// [`bottleneck()`].
+///
+/// Inputs and output as [`bottleneck()`], with `internal_p = q` in `[1, ∞]`; pair costs are `L_q`
+/// distances. Exact: the distance is the smallest computed pair cost for which the
+/// diagonal-augmented graph of the pairs at most that far apart has a perfect matching.
+///
+/// Cost: one [`bottleneck()`] (its L-infinity matching bounds the answer within a factor
+/// `2^{1/q}`), then a bisection over the floating-point numbers in between — at most 64
+/// Hopcroft-Karp matchings on `L_q` balls, warm-started.
+///
+/// # Errors
+/// As [`bottleneck()`], and [`PersistenceError::InvalidArgument`] if `internal_p < 1` or is NaN.
+pub fn bottleneck_lq(
+    a: &[[f64; 2]],
+    b: &[[f64; 2]],
+    internal_p: f64,
+) -> Result<BottleneckResult, PersistenceError> {
+    check_ground(internal_p)?;
+    if internal_p == f64::INFINITY {
+        return bottleneck(a, b);
+    }
+    let g = Ground::new(1.0, internal_p);
+    let what = format!("bottleneck distance (ground L_{})", short(internal_p));
+    with_essential(a, b, &what, |pa, pb| {
+        lq_search(pa, pb, g, |lo, hi| lo == hi).pairs
+    })
+}
+
+/// Validate, prescale, match the infinite points and the finite ones (with `finite`, local
+/// indices), and assemble a [`BottleneckResult`] in the input's scale.
+fn with_essential<F>(
+    a: &[[f64; 2]],
+    b: &[[f64; 2]],
+    what: &str,
+    finite: F,
+) -> Result<BottleneckResult, PersistenceError>
+where
+    F: FnOnce(&[[f64; 2]], &[[f64; 2]]) -> Vec<MatchPair>,
+{
     let sa = split(a)?;
     let sb = split(b)?;
+    let scaled = prescale(a, b);
+    let (a, b) = (&scaled.a[..], &scaled.b[..]);
     let mut pairs = Vec::with_capacity(a.len() + b.len());
     match_essential(a, &sa.pos_inf, b, &sb.pos_inf, &mut pairs);
     match_essential(a, &sa.neg_inf, b, &sb.neg_inf, &mut pairs);
     let pa: Vec<[f64; 2]> = sa.finite.iter().map(|&i| a[i]).collect();
     let pb: Vec<[f64; 2]> = sb.finite.iter().map(|&j| b[j]).collect();
-    for p in bottleneck_finite(&pa, &pb) {
+    for p in finite(&pa, &pb) {
         pairs.push(MatchPair {
             a: p.a.map(|i| sa.finite[i]),
             b: p.b.map(|j| sb.finite[j]),
@@ -75,12 +125,86 @@ pub fn bottleneck(a: &[[f64; 2]], b: &[[f64; 2]]) -> Result<BottleneckResult, Pe
     }
     sort_pairs(&mut pairs);
     let distance = pairs.iter().fold(0.0f64, |acc, p| acc.max(p.cost));
+    let distance = unscale(distance, 1.0, scaled.up, what)?;
+    for p in &mut pairs {
+        // Finite or +inf: every pair cost is at most the distance.
+        p.cost *= scaled.up;
+    }
     let critical = pairs.iter().find(|p| p.cost == distance).copied();
     Ok(BottleneckResult {
         distance,
         matching: Matching { pairs },
         critical,
     })
+}
+
+/// Bounds of the `L_q` bottleneck distance `d_Bq` of two finite diagrams, from [`lq_search`].
+pub(crate) struct LqBounds {
+    /// `lo <= d_Bq`.
+    pub lo: f64,
+    /// `hi >= d_Bq`, and `hi == d_Bq` whenever `close_enough(lo, hi)` is false.
+    pub hi: f64,
+    /// A matching (local indices) whose pairs all cost at most `hi` in `L_q` (pair costs `L_q`
+    /// distances).
+    pub pairs: Vec<MatchPair>,
+}
+
+/// Bound `d_Bq` of two finite diagrams until `close_enough(lo, hi)` or the bounds are equal or
+/// adjacent floating-point numbers (then `hi == d_Bq`).
+///
+/// Start from the exact L-infinity bottleneck matching: its value `d_B <= d_Bq` and the largest
+/// `L_q` cost of its pairs `>= d_Bq` (a factor at most `2^{1/q}` apart, since
+/// `||x||_∞ <= ||x||_q <= 2^{1/q} ||x||_∞`). If they are not close enough, test `d_B` itself,
+/// then bisect the floating-point numbers in between (halving their count, so at most 64 tests)
+/// with Hopcroft-Karp on the graph of the pairs within `L_q` distance `r`.
+pub(crate) fn lq_search<F>(pa: &[[f64; 2]], pb: &[[f64; 2]], g: Ground, close_enough: F) -> LqBounds
+where
+    F: Fn(f64, f64) -> bool,
+{
+    let cost_q = |p: &MatchPair| match (p.a, p.b) {
+        (Some(i), Some(j)) => g.dist(pa[i], pb[j]),
+        (Some(i), None) => g.diag_dist(pa[i]),
+        (None, Some(j)) => g.diag_dist(pb[j]),
+        (None, None) => 0.0,
+    };
+    let mut pairs = bottleneck_finite(pa, pb);
+    let d_b = pairs.iter().fold(0.0f64, |x, p| x.max(p.cost));
+    for p in &mut pairs {
+        p.cost = cost_q(p);
+    }
+    let s_hi = pairs.iter().fold(0.0f64, |x, p| x.max(p.cost));
+    if d_b == s_hi || close_enough(d_b, s_hi) {
+        return LqBounds {
+            lo: d_b,
+            hi: s_hi,
+            pairs,
+        };
+    }
+    let da: Vec<f64> = pa.iter().map(|&p| g.diag_dist(p)).collect();
+    let db: Vec<f64> = pb.iter().map(|&p| g.diag_dist(p)).collect();
+    let mut matcher = Matcher::new(pa, pb, da, db, Some(g));
+    if matcher.run(d_b) {
+        return LqBounds {
+            lo: d_b,
+            hi: d_b,
+            pairs: matcher.pairs(&matcher.mate_l),
+        };
+    }
+    let (mut lo, mut hi) = (d_b, s_hi);
+    // Both positive: the order of their bit patterns is their order.
+    while !close_enough(lo, hi) {
+        let mid = f64::from_bits(lo.to_bits() + (hi.to_bits() - lo.to_bits()) / 2);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if matcher.run(mid) {
+            hi = mid;
+            pairs = matcher.pairs(&matcher.mate_l);
+        } else {
+            lo = mid;
+        }
+    }
+    LqBounds { lo, hi, pairs }
 }
 
 /// Optimal bottleneck matching of two finite diagrams (local indices).
@@ -92,7 +216,7 @@ fn bottleneck_finite(pa: &[[f64; 2]], pb: &[[f64; 2]]) -> Vec<MatchPair> {
     let da: Vec<f64> = pa.iter().map(|&p| diag_linf(p)).collect();
     let db: Vec<f64> = pb.iter().map(|&p| diag_linf(p)).collect();
     let hi0 = da.iter().chain(db.iter()).fold(0.0f64, |x, &y| x.max(y));
-    let mut matcher = Matcher::new(pa, pb, da, db);
+    let mut matcher = Matcher::new(pa, pb, da, db, None);
     let mut hi = hi0;
     let ok = matcher.run(hi);
     debug_assert!(ok, "matching everything to the diagonal is always feasible");
@@ -139,31 +263,7 @@ fn bottleneck_finite(pa: &[[f64; 2]], pb: &[[f64; 2]]) -> Vec<MatchPair> {
         }
     }
     let _ = hi;
-    let mut out = Vec::with_capacity(n + m);
-    for (l, &r) in best.iter().enumerate() {
-        if l < n {
-            if r < m {
-                out.push(MatchPair {
-                    a: Some(l),
-                    b: Some(r),
-                    cost: linf(pa[l], pb[r]),
-                });
-            } else {
-                out.push(MatchPair {
-                    a: Some(l),
-                    b: None,
-                    cost: matcher.da[l],
-                });
-            }
-        } else if r < m {
-            out.push(MatchPair {
-                a: None,
-                b: Some(r),
-                cost: matcher.db[r],
-            });
-        }
-    }
-    out
+    matcher.pairs(&best)
 }
 
 /// Runs of candidate values inside an open interval.
@@ -295,10 +395,19 @@ struct Matcher<'a> {
     layer_l: Vec<u32>,
     layer_r: Vec<u32>,
     dead_r: Vec<bool>,
+    /// `None`: L-infinity pairs (the bottleneck); `Some(g)`: pairs within `L_q` distance
+    /// `g.dist` (with `da`, `db` the `L_q` distances to the diagonal).
+    metric: Option<Ground>,
 }
 
 impl<'a> Matcher<'a> {
-    fn new(pa: &'a [[f64; 2]], pb: &'a [[f64; 2]], da: Vec<f64>, db: Vec<f64>) -> Matcher<'a> {
+    fn new(
+        pa: &'a [[f64; 2]],
+        pb: &'a [[f64; 2]],
+        da: Vec<f64>,
+        db: Vec<f64>,
+        metric: Option<Ground>,
+    ) -> Matcher<'a> {
         let (n, m) = (pa.len(), pb.len());
         let tree = KdTree::new(pb.iter().copied().enumerate().collect());
         let mut pos_global = vec![0; m];
@@ -320,7 +429,40 @@ impl<'a> Matcher<'a> {
             layer_l: vec![INF; n + m],
             layer_r: vec![INF; n + m],
             dead_r: vec![false; n + m],
+            metric,
         }
+    }
+
+    /// The pairs of a perfect matching `mates` (left to right, as `mate_l`), with their costs in
+    /// the matcher's metric; pairs of two diagonal copies are dropped.
+    fn pairs(&self, mates: &[usize]) -> Vec<MatchPair> {
+        let (n, m) = (self.n, self.m);
+        let mut out = Vec::with_capacity(n + m);
+        for (l, &r) in mates.iter().enumerate() {
+            if l < n {
+                if r < m {
+                    let (x, y) = (self.pa[l], self.pb[r]);
+                    out.push(MatchPair {
+                        a: Some(l),
+                        b: Some(r),
+                        cost: self.metric.map_or_else(|| linf(x, y), |g| g.dist(x, y)),
+                    });
+                } else {
+                    out.push(MatchPair {
+                        a: Some(l),
+                        b: None,
+                        cost: self.da[l],
+                    });
+                }
+            } else if r < m {
+                out.push(MatchPair {
+                    a: None,
+                    b: Some(r),
+                    cost: self.db[r],
+                });
+            }
+        }
+        out
     }
 
     fn edge(&self, l: usize, r: usize, thr: f64) -> bool {
@@ -328,7 +470,10 @@ impl<'a> Matcher<'a> {
         match (l < n, r < m) {
             (true, true) => {
                 let (x, y) = (self.pa[l], self.pb[r]);
-                (x[0] - y[0]).abs() <= thr && (x[1] - y[1]).abs() <= thr
+                match self.metric {
+                    None => (x[0] - y[0]).abs() <= thr && (x[1] - y[1]).abs() <= thr,
+                    Some(g) => g.dist(x, y) <= thr,
+                }
             }
             (true, false) => r - m == l && self.da[l] <= thr,
             (false, true) => r == l - n && self.db[r] <= thr,
@@ -380,7 +525,14 @@ impl<'a> Matcher<'a> {
             buf.clear();
             if l < n {
                 found_pos.clear();
-                self.tree.take_within_linf(self.pa[l], thr, &mut found_pos);
+                let c = self.pa[l];
+                match self.metric {
+                    None => self.tree.take_within_linf(c, thr, &mut found_pos),
+                    Some(g) => {
+                        let keep = |x: [f64; 2]| g.dist(c, x) <= thr;
+                        self.tree.take_within(c, thr, &keep, &mut found_pos)
+                    }
+                }
                 buf.extend(found_pos.iter().map(|&p| self.tree.ids[p]));
                 if self.da[l] <= thr && self.layer_r[m + l] == INF {
                     buf.push(m + l);
@@ -496,7 +648,12 @@ impl<'a> Matcher<'a> {
         let (n, m) = (self.n, self.m);
         let want = k as u32 + 1;
         if l < n {
-            if let Some(p) = tree.find_within_linf(self.pa[l], thr) {
+            let c = self.pa[l];
+            let found = match self.metric {
+                None => tree.find_within_linf(c, thr),
+                Some(g) => tree.find_within(c, thr, &|x: [f64; 2]| g.dist(c, x) <= thr),
+            };
+            if let Some(p) = found {
                 return Some(tree.ids[p]);
             }
             let r = m + l;

@@ -6,8 +6,9 @@
 //! and an optional per-subtree maximum of an auxiliary value. Build `O(n log n)`, memory `O(n)`.
 //!
 //! Queries used by the distances:
-//! * report-and-delete every alive point within L-infinity radius `r` (bottleneck BFS),
-//! * find one alive point within L-infinity radius `r` (bottleneck DFS),
+//! * report-and-delete every alive point within L-infinity radius `r` (bottleneck BFS), or within
+//!   a caller-given ball inside that square (the `L_q` bottleneck),
+//! * find one alive point within L-infinity radius `r` (bottleneck DFS), or within such a ball,
 //! * the `k` nearest points in a caller-given metric (Wasserstein candidate edges),
 //! * a pruned traversal with a caller-given box predicate (Wasserstein optimality certificate).
 //!
@@ -80,8 +81,19 @@ impl KdTree {
     /// Delete and append to `out` (as positions) every alive point `x` with
     /// `|x0 - c0| <= r` and `|x1 - c1| <= r`.
     pub fn take_within_linf(&mut self, c: [f64; 2], r: f64, out: &mut Vec<usize>) {
+        self.take_within(c, r, &|x| linf_within(c, x, r), out);
+    }
+
+    /// Delete and append to `out` (as positions) every alive point `x` of the L-infinity square of
+    /// radius `r` around `c` for which `keep(x)` holds. `keep` must imply the square test (e.g. an
+    /// `L_q` ball of radius `r`, since every computed `L_q` distance is at least the computed
+    /// L-infinity one): boxes outside the square are pruned.
+    pub fn take_within<K>(&mut self, c: [f64; 2], r: f64, keep: &K, out: &mut Vec<usize>)
+    where
+        K: Fn([f64; 2]) -> bool,
+    {
         let start = out.len();
-        self.collect_linf(0, self.pts.len(), c, r, out);
+        self.collect(0, self.pts.len(), c, r, keep, out);
         for &p in &out[start..] {
             self.remove(p);
         }
@@ -89,10 +101,22 @@ impl KdTree {
 
     /// Position of one alive point within L-infinity radius `r` of `c` (not deleted), if any.
     pub fn find_within_linf(&self, c: [f64; 2], r: f64) -> Option<usize> {
-        self.find_rec(0, self.pts.len(), c, r)
+        self.find_within(c, r, &|x| linf_within(c, x, r))
     }
 
-    fn find_rec(&self, lo: usize, hi: usize, c: [f64; 2], r: f64) -> Option<usize> {
+    /// Position of one alive point of the square of radius `r` around `c` for which `keep` holds
+    /// (not deleted), if any; `keep` as in [`KdTree::take_within`].
+    pub fn find_within<K>(&self, c: [f64; 2], r: f64, keep: &K) -> Option<usize>
+    where
+        K: Fn([f64; 2]) -> bool,
+    {
+        self.find_rec(0, self.pts.len(), c, r, keep)
+    }
+
+    fn find_rec<K>(&self, lo: usize, hi: usize, c: [f64; 2], r: f64, keep: &K) -> Option<usize>
+    where
+        K: Fn([f64; 2]) -> bool,
+    {
         if lo >= hi {
             return None;
         }
@@ -104,17 +128,17 @@ impl KdTree {
         if c[0] - b[0] > r || a[0] - c[0] > r || c[1] - b[1] > r || a[1] - c[1] > r {
             return None;
         }
-        if self.alive[mid] {
-            let x = self.pts[mid];
-            if (x[0] - c[0]).abs() <= r && (x[1] - c[1]).abs() <= r {
-                return Some(mid);
-            }
+        if self.alive[mid] && keep(self.pts[mid]) {
+            return Some(mid);
         }
-        self.find_rec(lo, mid, c, r)
-            .or_else(|| self.find_rec(mid + 1, hi, c, r))
+        self.find_rec(lo, mid, c, r, keep)
+            .or_else(|| self.find_rec(mid + 1, hi, c, r, keep))
     }
 
-    fn collect_linf(&self, lo: usize, hi: usize, c: [f64; 2], r: f64, out: &mut Vec<usize>) {
+    fn collect<K>(&self, lo: usize, hi: usize, c: [f64; 2], r: f64, keep: &K, out: &mut Vec<usize>)
+    where
+        K: Fn([f64; 2]) -> bool,
+    {
         if lo >= hi {
             return;
         }
@@ -127,14 +151,11 @@ impl KdTree {
         if c[0] - b[0] > r || a[0] - c[0] > r || c[1] - b[1] > r || a[1] - c[1] > r {
             return;
         }
-        if self.alive[mid] {
-            let x = self.pts[mid];
-            if (x[0] - c[0]).abs() <= r && (x[1] - c[1]).abs() <= r {
-                out.push(mid);
-            }
+        if self.alive[mid] && keep(self.pts[mid]) {
+            out.push(mid);
         }
-        self.collect_linf(lo, mid, c, r, out);
-        self.collect_linf(mid + 1, hi, c, r, out);
+        self.collect(lo, mid, c, r, keep, out);
+        self.collect(mid + 1, hi, c, r, keep, out);
     }
 
     /// Set the auxiliary values (indexed by position) whose subtree maxima [`KdTree::visit`] reports.
@@ -236,6 +257,12 @@ impl KdTree {
             self.knn_rec(lo, mid, c, k, dist, box_lb, out);
         }
     }
+}
+
+/// The L-infinity point test of the bottleneck: `|x0 - c0| <= r` and `|x1 - c1| <= r`.
+#[inline]
+fn linf_within(c: [f64; 2], x: [f64; 2], r: f64) -> bool {
+    (x[0] - c[0]).abs() <= r && (x[1] - c[1]).abs() <= r
 }
 
 fn split_axis(a: [f64; 2], b: [f64; 2]) -> usize {

@@ -7,8 +7,15 @@
 //! Infinite deaths are handled by the ground metric itself: the coordinate difference of two equal
 //! infinities is 0, of anything else with an infinity `+∞`, and an infinite point is at distance `+∞`
 //! from the diagonal.
+//!
+//! The `L_q` norm is computed as `M (1 + (m / M)^q)^{1/q}` (`M`, `m` the larger and smaller
+//! coordinate difference), which neither overflows nor underflows; the `*_cost_*` functions raise
+//! entries to the power `p` plainly and so need `d^p` within the range of `f64`, while
+//! [`wasserstein_exhaustive`] compares bijections by `(Σ d^p)^{1/p}` computed as
+//! `M (Σ (d / M)^p)^{1/p}` and holds for every order. Coordinates must stay below about `1e307`
+//! in magnitude (their differences must be finite).
 
-use super::split;
+use super::{lp_norm, split};
 use crate::PersistenceError;
 
 /// `|x - y|`, with `|∞ - ∞| = 0` for equal infinities.
@@ -21,10 +28,13 @@ fn coord_diff(x: f64, y: f64) -> f64 {
 }
 
 fn lq(dx: f64, dy: f64, q: f64) -> f64 {
-    if q == f64::INFINITY {
-        dx.max(dy)
+    let (big, small) = (dx.max(dy), dx.min(dy));
+    if q == f64::INFINITY || big == 0.0 || big == f64::INFINITY {
+        big
+    } else if q == 1.0 {
+        dx + dy
     } else {
-        (dx.powf(q) + dy.powf(q)).powf(1.0 / q)
+        big * (1.0 + (small / big).powf(q)).powf(1.0 / q)
     }
 }
 
@@ -94,9 +104,29 @@ fn has_perfect_matching(c: &[Vec<f64>], t: f64) -> bool {
 /// # Errors
 /// [`PersistenceError::InvalidPoint`] for a NaN coordinate or an infinite birth.
 pub fn bottleneck_brute(a: &[[f64; 2]], b: &[[f64; 2]]) -> Result<f64, PersistenceError> {
+    bottleneck_brute_lq(a, b, f64::INFINITY)
+}
+
+/// Bottleneck distance with ground metric `L_q` (`W_{∞,q}`) by enumeration, as
+/// [`bottleneck_brute`] on the augmented `L_q` matrix (distance to the diagonal
+/// `|b - d| / 2 · 2^{1/q}`).
+///
+/// # Errors
+/// [`PersistenceError::InvalidArgument`] for `internal_p < 1` or NaN;
+/// [`PersistenceError::InvalidPoint`] for a NaN coordinate or an infinite birth.
+pub fn bottleneck_brute_lq(
+    a: &[[f64; 2]],
+    b: &[[f64; 2]],
+    internal_p: f64,
+) -> Result<f64, PersistenceError> {
+    if internal_p.is_nan() || internal_p < 1.0 {
+        return Err(PersistenceError::InvalidArgument(format!(
+            "need internal_p >= 1, got {internal_p}"
+        )));
+    }
     split(a)?;
     split(b)?;
-    let c = augmented(a, b, f64::INFINITY);
+    let c = augmented(a, b, internal_p);
     if c.is_empty() {
         return Ok(0.0);
     }
@@ -169,6 +199,71 @@ pub fn wasserstein_cost_exhaustive(
     }
     let mut best = f64::INFINITY;
     search(0, &mut vec![false; n], 0.0, &c, &mut best);
+    Ok(if n == 0 { 0.0 } else { best })
+}
+
+/// Wasserstein *distance* `min_μ (Σ ||x - μ(x)||_q^p)^{1/p}` by exhaustive search over all
+/// `(n + m)!` bijections of the augmented diagrams, each valued by its `(Σ d^p)^{1/p}` computed
+/// as `M (Σ (d / M)^p)^{1/p}` with `M` its largest entry, so that no order overflows or
+/// underflows (`+∞` if every bijection uses an infinite entry). Only for `n + m <= 8`.
+///
+/// # Errors
+/// As [`wasserstein_cost_exhaustive`].
+pub fn wasserstein_exhaustive(
+    a: &[[f64; 2]],
+    b: &[[f64; 2]],
+    order: f64,
+    internal_p: f64,
+) -> Result<f64, PersistenceError> {
+    check_args(order, internal_p)?;
+    split(a)?;
+    split(b)?;
+    let n = a.len() + b.len();
+    if n > 8 {
+        return Err(PersistenceError::InvalidArgument(format!(
+            "exhaustive search needs n + m <= 8, got {n}"
+        )));
+    }
+    let c = augmented(a, b, internal_p);
+    fn search(
+        row: usize,
+        used: &mut [bool],
+        picked: &mut Vec<f64>,
+        c: &[Vec<f64>],
+        p: f64,
+        best: &mut f64,
+    ) {
+        if row == c.len() {
+            let (big, factor) = lp_norm(picked, p);
+            let value = if big == f64::INFINITY {
+                big
+            } else {
+                big * factor
+            };
+            if value < *best {
+                *best = value;
+            }
+            return;
+        }
+        for r in 0..c.len() {
+            if !used[r] {
+                used[r] = true;
+                picked.push(c[row][r]);
+                search(row + 1, used, picked, c, p, best);
+                picked.pop();
+                used[r] = false;
+            }
+        }
+    }
+    let mut best = f64::INFINITY;
+    search(
+        0,
+        &mut vec![false; n],
+        &mut Vec::with_capacity(n),
+        &c,
+        order,
+        &mut best,
+    );
     Ok(if n == 0 { 0.0 } else { best })
 }
 

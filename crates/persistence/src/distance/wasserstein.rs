@@ -47,11 +47,39 @@
 //!    feasible) is checked in `O(N)`; if rounding ever broke it, the problem is re-solved from
 //!    scratch on the final candidate set, which keeps it by construction.
 //!
+//! # The scale of the costs
+//! The costs are never `d^p` in the input's scale, which overflows or underflows as soon as `p`
+//! is large (`0.35^1000 = 0`, `100^200 = +∞`), or the coordinates are. A solve at scale `s` with
+//! clamp `C` uses `d_i = min((dist_q(a_i, Δ) / s)^p, C)` and
+//! `c_ij = min((||a_i - b_j||_q / s)^p, 4C)`; a clamped pair costs at least `d_i + e_j`, so it is
+//! never in `E+` (clamping the pairs at `C` instead would put every far pair of a clamped point
+//! in `E+`, tied with the diagonal, and stall the certificate).
+//! 1. First at `s = max_i dist_q(x_i, Δ)` over both diagrams, `C = 2`: every `d_i, e_j <= 1`, every
+//!    useful pair (`c_ij < d_i + e_j`) costs less than 2, so nothing overflows and the clamp never
+//!    binds. Kept when its optimal cost is at least `2^-20` (then terms that underflow are below
+//!    `2^-1000` of it and every cost compared is at most `2^21` times the optimum).
+//! 2. Otherwise (the diagrams are much closer to each other than to the diagonal, relative to
+//!    `p`: the optimum `(W / s)^p` is tiny), at the scale of the `L_q` bottleneck distance
+//!    `d_Bq <= W <= N^{1/p} d_Bq`. The exact L-infinity bottleneck matching gives
+//!    `d_B <= d_Bq <= max_k ||·||_q` of its pairs, a factor at most `2^{1/q}` apart; while the
+//!    bounds `lo <= d_Bq <= hi` are more than a factor `2^{10/p}` apart, they are narrowed by
+//!    bisection with Hopcroft-Karp on the graph of the pairs within `L_q` distance `r` (down to
+//!    adjacent floating-point numbers, where `hi = d_Bq`, for very large `p`). Then `s = lo` (or
+//!    `s = hi = d_Bq`): the optimum is at least `(d_Bq / s)^p >= 1`, and a matching with every
+//!    pair within `hi` costs `U <= N (hi / s)^p <= 2^10 N`. With `C = 2U` the clamped problem has
+//!    the same optimal matchings (one with a clamped entry costs more than `U`, and the optimum
+//!    has none), and every cost the solver compares (`d_i`, and `c_ij < d_i + e_j`) is finite and
+//!    at most `2^12 N` times the optimum.
+//!
+//! The distance is then computed from the pair costs of the matching without any power of a
+//! distance (see the [module docs](super)), and the `cost` field summed plainly.
+//!
 //! # What "exact" means
 //! When the certificate passes, every pair of the full problem has reduced cost `>= -τ` with
 //! `τ = 1e-12 · max(d_i, e_j)`, and the matching is tight up to `τ' = 1e-9 (1 + max d_i)` (checked);
-//! by weak duality the returned cost is within `n (τ + τ')` of the true optimum of the problem with the computed (rounded) costs — i.e. optimal up to
-//! floating-point rounding — and the returned matching realises it. Nothing is approximated by a
+//! by weak duality the returned cost is within `n (τ + τ')` of the true optimum of the problem with
+//! the computed (rounded, scaled) costs — i.e. optimal up to floating-point rounding — and the
+//! returned matching realises it. Nothing is approximated by a
 //! tolerance on the answer (unlike auction algorithms such as Hera's, whose `delta` is a relative error
 //! bound).
 //!
@@ -63,8 +91,12 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
+use super::bottleneck::lq_search;
 use super::kdtree::KdTree;
-use super::{match_essential, sort_pairs, split, MatchPair, Matching, WassersteinResult};
+use super::{
+    lp_norm, match_essential, prescale, short, sort_pairs, split, unscale, MatchPair, Matching,
+    WassersteinResult,
+};
 use crate::PersistenceError;
 
 const NONE: usize = usize::MAX;
@@ -72,20 +104,40 @@ const DENSE_LIMIT: usize = 40_000;
 const K_NEIGHBOURS: usize = 16;
 const ADD_PER_ROW: usize = 4;
 
+/// The first solve (at the scale of the largest distance to the diagonal) is kept when its optimal
+/// cost is at least this (`2^-20`) in that scale.
+const FIRST_SOLVE_MIN: f64 = 1.0 / 1_048_576.0;
+
+/// Largest `log2` of the ratio `(hi / lo)^p` between the bounds of the `L_q` bottleneck distance
+/// that is not narrowed further before the second solve (`2^10`).
+const RATIO_LOG2: f64 = 10.0;
+
+/// The clamp of the diagonal costs in the first solve's scale, where they are at most 1 (so it
+/// never binds).
+const FIRST_CLAMP: f64 = 2.0;
+
+/// Pair costs are clamped at this multiple of the diagonal clamp `C`: above `2C >= d_i + e_j`, so
+/// a clamped pair is never useful (never in `E+`, and pruned by the certificate).
+const PAIR_CLAMP: f64 = 4.0;
+
 /// p-Wasserstein distance `W_{p,q}(a, b) = (min_μ Σ_x ||x - μ(x)||_q^p)^{1/p}` between two diagrams,
 /// with an optimal matching.
 ///
 /// Inputs: `a` (n x 2), `b` (m x 2) points `[birth, death]` (either orientation, deaths may be `±∞`,
 /// see the [module docs](super)); `order = p` in `[1, ∞)`; `internal_p = q` in `[1, ∞]`. The distance
-/// of a point to the diagonal is `|b - d| / 2 · 2^{1/q}`. Output: `distance = cost^{1/p}`,
-/// `cost = Σ_pairs cost^p` (`+∞` when the numbers of infinite points differ, `0` for two empty
-/// diagrams), and the matching, whose pair costs are `L_q` distances.
+/// of a point to the diagonal is `|b - d| / 2 · 2^{1/q}`. Output: `distance = cost^{1/p}` (`+∞`
+/// when the numbers of infinite points differ, `0` for two empty diagrams), computed in a scale
+/// in which no cost overflows or underflows (see the [module docs](self)), so it is correct for
+/// every order and ground and every finite coordinate; `cost = Σ_pairs cost^p`, summed plainly
+/// (it overflows to `+∞` or underflows to 0 when `distance^p` is outside the range of `f64`, e.g.
+/// at large `p`: use `distance`); and the matching, whose pair costs are `L_q` distances.
 ///
 /// Cost: see the [module docs](self); about `O(N log N)` for diagrams of noisy functions.
 ///
 /// # Errors
 /// [`PersistenceError::InvalidArgument`] if `order < 1`, `order` is not finite (use
-/// [`bottleneck`](super::bottleneck()) for `p = ∞`), or `internal_p < 1` (or NaN);
+/// [`bottleneck_lq`](super::bottleneck_lq()) for `p = ∞`), `internal_p < 1`, either is NaN, or the
+/// distance is finite but beyond `f64::MAX` (coordinates near `±1e308`);
 /// [`PersistenceError::InvalidPoint`] for a NaN coordinate or an infinite birth.
 pub fn wasserstein(
     a: &[[f64; 2]],
@@ -95,29 +147,22 @@ pub fn wasserstein(
 ) -> Result<WassersteinResult, PersistenceError> {
     if !(order >= 1.0 && order.is_finite()) {
         return Err(PersistenceError::InvalidArgument(format!(
-            "Wasserstein order must be finite and >= 1, got {order}"
+            "Wasserstein order must be finite and >= 1, got {order} (the bottleneck distance is \
+             the order infinity)"
         )));
     }
-    if internal_p.is_nan() || internal_p < 1.0 {
-        return Err(PersistenceError::InvalidArgument(format!(
-            "Wasserstein internal_p must be in [1, inf], got {internal_p}"
-        )));
-    }
-    let g = Ground {
-        p: order,
-        q: internal_p,
-    };
+    check_ground(internal_p)?;
+    let g = Ground::new(order, internal_p);
     let sa = split(a)?;
     let sb = split(b)?;
+    let scaled = prescale(a, b);
+    let (a, b) = (&scaled.a[..], &scaled.b[..]);
     let mut pairs = Vec::with_capacity(a.len() + b.len());
     match_essential(a, &sa.pos_inf, b, &sb.pos_inf, &mut pairs);
     match_essential(a, &sa.neg_inf, b, &sb.neg_inf, &mut pairs);
-    let mut cost: f64 = pairs.iter().map(|p| g.pow(p.cost)).sum();
     let pa: Vec<[f64; 2]> = sa.finite.iter().map(|&i| a[i]).collect();
     let pb: Vec<[f64; 2]> = sb.finite.iter().map(|&j| b[j]).collect();
-    let (fcost, fpairs) = wasserstein_finite(&pa, &pb, g);
-    cost += fcost;
-    for p in fpairs {
+    for p in wasserstein_finite(&pa, &pb, g) {
         pairs.push(MatchPair {
             a: p.a.map(|i| sa.finite[i]),
             b: p.b.map(|j| sb.finite[j]),
@@ -125,13 +170,15 @@ pub fn wasserstein(
         });
     }
     sort_pairs(&mut pairs);
-    let distance = if order == 1.0 {
-        cost
-    } else if order == 2.0 {
-        cost.sqrt()
-    } else {
-        cost.powf(1.0 / order)
-    };
+    let costs: Vec<f64> = pairs.iter().map(|p| p.cost).collect();
+    let (big, factor) = lp_norm(&costs, order);
+    let what = format!("{}-Wasserstein distance", short(order));
+    let distance = unscale(big, factor, scaled.up, &what)?;
+    for p in &mut pairs {
+        // Finite: every pair cost is at most the (finite) distance.
+        p.cost *= scaled.up;
+    }
+    let cost = pairs.iter().map(|p| g.pow(p.cost)).sum();
     Ok(WassersteinResult {
         distance,
         cost,
@@ -139,27 +186,71 @@ pub fn wasserstein(
     })
 }
 
-/// Ground metric `L_q` raised to the power `p`.
+/// `Ok` for a ground exponent `q` in `[1, ∞]`, else `InvalidArgument` (NaN included).
+pub(crate) fn check_ground(internal_p: f64) -> Result<(), PersistenceError> {
+    if internal_p >= 1.0 {
+        Ok(())
+    } else {
+        Err(PersistenceError::InvalidArgument(format!(
+            "Wasserstein internal_p (the ground metric L_q) must be in [1, inf], got {internal_p}"
+        )))
+    }
+}
+
+/// Ground metric `L_q`, and the costs of a solve at scale `s`: `min((d / s)^p, C)` to the diagonal
+/// and `min((d / s)^p, 4 C)` between points, `C = clamp`.
 #[derive(Clone, Copy)]
 pub(crate) struct Ground {
+    /// The order `p` (finite).
     pub p: f64,
+    /// The ground exponent `q` (`∞` allowed).
     pub q: f64,
+    /// The scale `s > 0` of the costs.
+    pub s: f64,
+    /// Diagonal costs above this are replaced by it (pair costs above four times it).
+    pub clamp: f64,
 }
 
 impl Ground {
-    #[inline]
-    fn norm(&self, dx: f64, dy: f64) -> f64 {
-        if self.q == f64::INFINITY {
-            dx.max(dy)
-        } else if self.q == 1.0 {
-            dx + dy
-        } else if self.q == 2.0 {
-            (dx * dx + dy * dy).sqrt()
-        } else {
-            (dx.powf(self.q) + dy.powf(self.q)).powf(1.0 / self.q)
+    /// Order `p`, ground `q`, scale 1, no clamp.
+    pub fn new(p: f64, q: f64) -> Ground {
+        Ground {
+            p,
+            q,
+            s: 1.0,
+            clamp: f64::INFINITY,
         }
     }
 
+    /// The same metric with costs `(d / s)^p` clamped at `clamp` (diagonal) and `4 clamp` (pairs).
+    fn scaled(self, s: f64, clamp: f64) -> Ground {
+        Ground { s, clamp, ..self }
+    }
+
+    /// `||(dx, dy)||_q` for `dx, dy >= 0`, as `M (1 + (m / M)^q)^{1/q}` with `M = max`, `m = min`:
+    /// no overflow or underflow for any `q`, and never below `max(dx, dy)` (so an `L_q` ball lies in
+    /// the L-infinity square of the same radius, also in floating point).
+    #[inline]
+    fn norm(&self, dx: f64, dy: f64) -> f64 {
+        if self.q == f64::INFINITY {
+            return dx.max(dy);
+        }
+        if self.q == 1.0 {
+            return dx + dy;
+        }
+        let (big, small) = if dx >= dy { (dx, dy) } else { (dy, dx) };
+        if big == 0.0 || big == f64::INFINITY {
+            return big;
+        }
+        let r = small / big;
+        if self.q == 2.0 {
+            big * (1.0 + r * r).sqrt()
+        } else {
+            big * (1.0 + r.powf(self.q)).powf(1.0 / self.q)
+        }
+    }
+
+    /// `d^p`, plainly (no scale, no clamp).
     #[inline]
     pub fn pow(&self, d: f64) -> f64 {
         if self.p == 1.0 {
@@ -171,20 +262,32 @@ impl Ground {
         }
     }
 
+    /// `(d / s)^p`, unclamped.
+    #[inline]
+    fn scaled_pow(&self, d: f64) -> f64 {
+        self.pow(d / self.s)
+    }
+
+    /// `min((d / s)^p, 4 C)`, the cost of a pair at distance `d`.
+    #[inline]
+    fn pair_pow(&self, d: f64) -> f64 {
+        self.scaled_pow(d).min(PAIR_CLAMP * self.clamp)
+    }
+
     /// `||a - b||_q`.
     #[inline]
     pub fn dist(&self, a: [f64; 2], b: [f64; 2]) -> f64 {
         self.norm((a[0] - b[0]).abs(), (a[1] - b[1]).abs())
     }
 
-    /// `||a - b||_q^p`.
+    /// `min((||a - b||_q / s)^p, 4 C)`.
     #[inline]
-    pub fn cost(&self, a: [f64; 2], b: [f64; 2]) -> f64 {
+    fn cost(&self, a: [f64; 2], b: [f64; 2]) -> f64 {
         if self.p == 2.0 && self.q == 2.0 {
-            let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
-            dx * dx + dy * dy
+            let (dx, dy) = ((a[0] - b[0]) / self.s, (a[1] - b[1]) / self.s);
+            (dx * dx + dy * dy).min(PAIR_CLAMP * self.clamp)
         } else {
-            self.pow(self.dist(a, b))
+            self.pair_pow(self.dist(a, b))
         }
     }
 
@@ -203,14 +306,14 @@ impl Ground {
         }
     }
 
-    /// `dist_q(a, Δ)^p`.
+    /// `min((dist_q(a, Δ) / s)^p, C)`.
     #[inline]
-    pub fn diag_cost(&self, a: [f64; 2]) -> f64 {
+    fn diag_cost(&self, a: [f64; 2]) -> f64 {
         if self.p == 2.0 && self.q == 2.0 {
-            let d = a[0] - a[1];
-            0.5 * d * d
+            let d = (a[0] - a[1]) / self.s;
+            (0.5 * d * d).min(self.clamp)
         } else {
-            self.pow(self.diag_dist(a))
+            self.scaled_pow(self.diag_dist(a)).min(self.clamp)
         }
     }
 
@@ -223,10 +326,55 @@ impl Ground {
     }
 }
 
-/// Optimal transport cost and matching of two finite diagrams (local indices).
-fn wasserstein_finite(pa: &[[f64; 2]], pb: &[[f64; 2]], g: Ground) -> (f64, Vec<MatchPair>) {
+/// An optimal matching of two finite diagrams (local indices), pair costs `L_q` distances.
+///
+/// The scale of the solve (see the module docs): first at `s` = the largest distance to the
+/// diagonal, kept if its optimal cost is at least [`FIRST_SOLVE_MIN`]; otherwise at a scale from
+/// the `L_q` bottleneck distance, with diagonal costs clamped at twice the cost `U` of a matching
+/// within the distance's upper bound (pairs at `8 U`).
+fn wasserstein_finite(pa: &[[f64; 2]], pb: &[[f64; 2]], g: Ground) -> Vec<MatchPair> {
+    if pa.is_empty() && pb.is_empty() {
+        return Vec::new();
+    }
+    let big = pa
+        .iter()
+        .chain(pb.iter())
+        .fold(0.0f64, |x, &p| x.max(g.diag_dist(p)));
+    if big == 0.0 {
+        // Every point is on the diagonal: sending all of them there costs 0.
+        let to_diag = |a: Option<usize>, b: Option<usize>| MatchPair { a, b, cost: 0.0 };
+        return (0..pa.len())
+            .map(|i| to_diag(Some(i), None))
+            .chain((0..pb.len()).map(|j| to_diag(None, Some(j))))
+            .collect();
+    }
+    let (first, pairs) = assign(pa, pb, g.scaled(big, FIRST_CLAMP));
+    if first >= FIRST_SOLVE_MIN {
+        return pairs;
+    }
+    let p = g.p;
+    let close_enough = |lo: f64, hi: f64| lo == hi || p * (hi / lo).log2() <= RATIO_LOG2;
+    let bounds = lq_search(pa, pb, g, close_enough);
+    if bounds.hi == 0.0 {
+        // The diagrams coincide up to diagonal points.
+        return bounds.pairs;
+    }
+    // `lo <= d_Bq <= W`, and `hi = d_Bq` when the bounds are not close enough.
+    let s = if close_enough(bounds.lo, bounds.hi) {
+        bounds.lo
+    } else {
+        bounds.hi
+    };
+    let at_s = g.scaled(s, f64::INFINITY);
+    let upper: f64 = bounds.pairs.iter().map(|q| at_s.scaled_pow(q.cost)).sum();
+    assign(pa, pb, g.scaled(s, 2.0 * upper)).1
+}
+
+/// The scaled assignment: its optimal cost `Σ min((d / s)^p, clamp)` and matching (local indices,
+/// pair costs `L_q` distances).
+fn assign(pa: &[[f64; 2]], pb: &[[f64; 2]], g: Ground) -> (f64, Vec<MatchPair>) {
     if pa.len() > pb.len() {
-        let (c, pairs) = wasserstein_finite(pb, pa, g);
+        let (c, pairs) = assign(pb, pa, g);
         let swapped = pairs
             .into_iter()
             .map(|p| MatchPair {
@@ -409,7 +557,7 @@ fn certify(
         let di = d[i];
         found.clear();
         let mut enter = |lo: [f64; 2], hi: [f64; 2], max_beta: f64, max_e: f64| {
-            let lb = g.pow(g.box_dist(x, lo, hi)) * shrink;
+            let lb = g.pair_pow(g.box_dist(x, lo, hi)) * shrink;
             lb < ui + max_beta - tol && lb < di + max_e
         };
         let mut point = |pos: usize| {
