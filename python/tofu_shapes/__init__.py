@@ -14,25 +14,52 @@ shape 2, the vertex of shape 1 it is sent to. fmap_12 = pinv(Phi2) Pi_21 Phi1.
 """
 
 from ._native import (
+    align,
     bottleneck_distance,
+    fmap_12_from_p2p_21,
+    FunctionalMapping,
+    geodesic_errors,
     hks,
+    icp_refine,
+    initial_map,
     laplace_beltrami,
+    matching_descriptors,
+    p2p_21_from_fmap_12,
     persistence,
     read_mesh,
+    simplify,
+    solve_fmap_12,
+    topo_refine,
+    TriMesh,
     wasserstein_distance,
     wks,
     write_mesh,
+    zoomout_refine,
 )
+from . import shapes
 
 __all__ = [
+    "align",
     "bottleneck_distance",
+    "fmap_12_from_p2p_21",
+    "FunctionalMapping",
+    "geodesic_errors",
     "hks",
+    "icp_refine",
+    "initial_map",
     "laplace_beltrami",
+    "matching_descriptors",
+    "p2p_21_from_fmap_12",
     "persistence",
     "read_mesh",
+    "simplify",
+    "solve_fmap_12",
+    "topo_refine",
+    "TriMesh",
     "wasserstein_distance",
     "wks",
     "write_mesh",
+    "zoomout_refine",
 ]
 
 __version__ = "0.1.0"
