@@ -158,9 +158,15 @@ fn contiguous<'py, T: Element>(
     }
     let kwargs = PyDict::new(py);
     kwargs.set_item("dtype", dtype)?;
-    let converted = numpy_module(py)?
-        .getattr("ascontiguousarray")?
-        .call((arr,), Some(&kwargs))?;
+    let np = numpy_module(py)?;
+    let converted = if size == 0 {
+        // An empty array of any dtype (an empty list is float64) is an empty array of `dtype`.
+        np.getattr("zeros")?
+            .call((arr.getattr("shape")?,), Some(&kwargs))?
+    } else {
+        np.getattr("ascontiguousarray")?
+            .call((arr,), Some(&kwargs))?
+    };
     let a = converted
         .cast_into::<PyArrayDyn<T>>()
         .map_err(|e| value_error(format!("{name}: could not convert to {dtype} ({e})")))?;
