@@ -84,10 +84,11 @@ impl View {
         Ok(View { azimuth, elevation })
     }
 
-    /// Parse `front`, `side`, `back`, `top` or `AZ,EL` (degrees, e.g. `30,20`).
+    /// Parse `front`, `side`, `back`, `top` or `AZ,EL` (degrees, e.g. `30,20`; both finite, the
+    /// elevation in `[-90, 90]`).
     ///
     /// # Errors
-    /// [`RenderError::InvalidInput`] quoting the string if it is none of these.
+    /// [`RenderError::InvalidInput`] quoting the string and saying what is wrong with it.
     pub fn parse(s: &str) -> Result<View, RenderError> {
         match s.trim().to_ascii_lowercase().as_str() {
             "front" => return Ok(View::FRONT),
@@ -104,7 +105,17 @@ impl View {
         let (a, e) = s.split_once(',').ok_or_else(bad)?;
         let a: f64 = a.trim().parse().map_err(|_| bad())?;
         let e: f64 = e.trim().parse().map_err(|_| bad())?;
-        View::new(a, e).map_err(|_| bad())
+        if !(a.is_finite() && e.is_finite()) {
+            return Err(RenderError::invalid(format!(
+                "view '{s}': the azimuth and the elevation must be finite numbers of degrees"
+            )));
+        }
+        if e.abs() > 90.0 {
+            return Err(RenderError::invalid(format!(
+                "view '{s}': the elevation {e} is outside [-90, 90] degrees"
+            )));
+        }
+        View::new(a, e)
     }
 
     /// The orthonormal camera frame `(right, up_s, d)` in the y-up frame (see the module docs).

@@ -150,8 +150,11 @@ pub enum ValueRange {
 }
 
 impl ValueRange {
-    /// The concrete `[lo, hi]` for these values. A constant function (or `m = 0`) gets a range of
-    /// width 1 around its value, so it maps to the centre of the map.
+    /// The concrete `[lo, hi]` for these values, always finite with `lo < hi`. A constant function
+    /// `v` (or `m = 0`) gets the range `[v - h, v + h]` with `h = max(0.5, |v| 2^-20)`, so it maps
+    /// to the centre of the map (when `v` is so close to the largest finite number that `v + h`
+    /// overflows, the range is `[v - 2h, v]` and `v` maps to the top end). The width `hi - lo` may
+    /// exceed the largest finite number (e.g. `[-1e308, 1e308]`); [`unit_position`] handles it.
     ///
     /// # Errors
     /// [`RenderError::InvalidInput`] for an empty slice, a non-finite value (naming its index) or a
@@ -169,14 +172,10 @@ impl ValueRange {
         let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         match self {
-            ValueRange::Auto => Ok(if hi > lo {
-                (lo, hi)
-            } else {
-                (lo - 0.5, lo + 0.5)
-            }),
+            ValueRange::Auto => Ok(if hi > lo { (lo, hi) } else { around(lo) }),
             ValueRange::Symmetric => {
                 let m = lo.abs().max(hi.abs());
-                Ok(if m > 0.0 { (-m, m) } else { (-0.5, 0.5) })
+                Ok(if m > 0.0 { (-m, m) } else { around(0.0) })
             }
             ValueRange::Given(a, b) => {
                 if a.is_finite() && b.is_finite() && a < b {
@@ -191,15 +190,43 @@ impl ValueRange {
     }
 }
 
-/// The colour of every value: `map((f_i - lo) / (hi - lo))` with `[lo, hi] = range.resolve(values)`.
+/// A finite range `lo < hi` around the constant `v`, with `v` at its centre when the numbers allow.
+fn around(v: f64) -> (f64, f64) {
+    let h = (v.abs() * (-20f64).exp2()).max(0.5);
+    if (v + h).is_finite() && (v - h).is_finite() {
+        (v - h, v + h)
+    } else if v > 0.0 {
+        (v - 2.0 * h, v)
+    } else {
+        (v, v + 2.0 * h)
+    }
+}
+
+/// The position `t = (v - lo) / (hi - lo)` of `v` in the range `[lo, hi]` (`lo < hi`, both finite),
+/// computed so that it cannot overflow: when `hi - lo` exceeds the largest finite number (e.g.
+/// `[-1e308, 1e308]`), as `(v/2 - lo/2) / (hi/2 - lo/2)`, which is the same number. Values outside
+/// the range give `t` outside `[0, 1]` (possibly infinite, never NaN for finite `v`). Cost `O(1)`.
+pub fn unit_position(v: f64, lo: f64, hi: f64) -> f64 {
+    let span = hi - lo;
+    if span.is_finite() {
+        (v - lo) / span
+    } else {
+        (0.5 * v - 0.5 * lo) / (0.5 * hi - 0.5 * lo)
+    }
+}
+
+/// The colour of every value: `map(t_i)` with `t_i = (f_i - lo) / (hi - lo)` (see
+/// [`unit_position`], exact for any finite range) and `[lo, hi] = range.resolve(values)`.
 /// Output has the length of `values`. Cost `O(n)`.
 ///
 /// # Errors
 /// As [`ValueRange::resolve`].
 pub fn colorize(values: &[f64], map: ColorMap, range: ValueRange) -> Result<Vec<Rgb>, RenderError> {
     let (lo, hi) = range.resolve(values)?;
-    let span = hi - lo;
-    Ok(values.iter().map(|&v| map.at((v - lo) / span)).collect())
+    Ok(values
+        .iter()
+        .map(|&v| map.at(unit_position(v, lo, hi)))
+        .collect())
 }
 
 #[cfg(test)]

@@ -7,6 +7,10 @@ use std::path::Path;
 /// Largest width or height accepted anywhere in this crate (pixels).
 pub const MAX_SIDE: u32 = 16384;
 
+/// Most pixels (`width x height`) of one image anywhere in this crate: `2^26`, 256 MiB of RGBA.
+/// A 16384 x 4096 strip fits; a 16384 x 16384 square does not.
+pub const MAX_PIXELS: u64 = 1 << 26;
+
 /// An image of `width x height` pixels, row-major from the top-left, straight (not premultiplied)
 /// alpha.
 #[derive(Debug, Clone, PartialEq)]
@@ -16,10 +20,21 @@ pub struct Image {
     pixels: Vec<[u8; 4]>,
 }
 
-pub(crate) fn check_size(width: u32, height: u32) -> Result<(), RenderError> {
+/// `Ok` if an image of `width x height` pixels is allowed: each side in `1..=MAX_SIDE` and at most
+/// [`MAX_PIXELS`] pixels.
+///
+/// # Errors
+/// [`RenderError::InvalidInput`] stating the size and the limit it breaks.
+pub fn check_size(width: u32, height: u32) -> Result<(), RenderError> {
     if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
         return Err(RenderError::invalid(format!(
             "image size {width} x {height}: each side must be between 1 and {MAX_SIDE} pixels"
+        )));
+    }
+    let pixels = width as u64 * height as u64;
+    if pixels > MAX_PIXELS {
+        return Err(RenderError::invalid(format!(
+            "image size {width} x {height}: {pixels} pixels, above the limit of {MAX_PIXELS}"
         )));
     }
     Ok(())
@@ -29,7 +44,8 @@ impl Image {
     /// An image filled with one colour.
     ///
     /// # Errors
-    /// [`RenderError::InvalidInput`] if a side is 0 or above [`MAX_SIDE`].
+    /// [`RenderError::InvalidInput`] if a side is 0 or above [`MAX_SIDE`], or the image has more
+    /// than [`MAX_PIXELS`] pixels.
     pub fn filled(width: u32, height: u32, color: [u8; 4]) -> Result<Image, RenderError> {
         check_size(width, height)?;
         Ok(Image {
@@ -113,7 +129,8 @@ impl Image {
     /// `sum(width) x max(height)`.
     ///
     /// # Errors
-    /// [`RenderError::InvalidInput`] if `images` is empty or the total width exceeds [`MAX_SIDE`].
+    /// [`RenderError::InvalidInput`] if `images` is empty or the result is too large (see
+    /// [`check_size`]).
     pub fn hstack(images: &[Image], background: [u8; 4]) -> Result<Image, RenderError> {
         if images.is_empty() {
             return Err(RenderError::invalid("no images to put side by side"));
@@ -134,7 +151,8 @@ impl Image {
     /// `max(width) x sum(height)`.
     ///
     /// # Errors
-    /// [`RenderError::InvalidInput`] if `images` is empty or the total height exceeds [`MAX_SIDE`].
+    /// [`RenderError::InvalidInput`] if `images` is empty or the result is too large (see
+    /// [`check_size`]).
     pub fn vstack(images: &[Image], background: [u8; 4]) -> Result<Image, RenderError> {
         if images.is_empty() {
             return Err(RenderError::invalid("no images to stack"));
@@ -170,11 +188,17 @@ impl Image {
         Ok(out)
     }
 
-    /// Decode a PNG (any bit depth or colour type the `image` crate reads) into RGBA8.
+    /// Decode a PNG (any bit depth or colour type the `image` crate reads) into RGBA8. The size in
+    /// the header is checked (see [`check_size`]) before any pixel is decoded.
     ///
     /// # Errors
     /// [`RenderError::InvalidInput`] if the bytes are not a PNG or the image is too large.
     pub fn from_png(bytes: &[u8]) -> Result<Image, RenderError> {
+        use image::ImageDecoder;
+        let header = image::codecs::png::PngDecoder::new(std::io::Cursor::new(bytes))
+            .map_err(|e| RenderError::invalid(format!("not a readable PNG ({e})")))?;
+        let (w, h) = header.dimensions();
+        check_size(w, h)?;
         let im = image::load_from_memory_with_format(bytes, image::ImageFormat::Png)
             .map_err(|e| RenderError::invalid(format!("not a readable PNG ({e})")))?
             .to_rgba8();
@@ -187,12 +211,46 @@ impl Image {
         Image::from_pixels(w, h, pixels)
     }
 
-    /// Write the PNG to `path` atomically (temporary file, then rename).
+    /// Write the PNG to `path` atomically (temporary file, then rename; see
+    /// [`crate::io::write_atomic`]).
     ///
     /// # Errors
     /// [`RenderError::Io`] or [`RenderError::Encode`].
     pub fn write_png(&self, path: &Path) -> Result<(), RenderError> {
         crate::io::write_atomic(path, &self.to_png()?)
+    }
+
+    /// An SVG document of `width x height` showing this image: one `<image>` element whose
+    /// `href` is the PNG as a `data:image/png;base64,` URI. The picture stays a raster (enlarging
+    /// it shows its pixels); the SVG is a container, e.g. for a page that only takes SVG.
+    ///
+    /// # Errors
+    /// [`RenderError::Encode`] if PNG encoding fails.
+    pub fn to_svg(&self) -> Result<String, RenderError> {
+        use base64::Engine;
+        let data = base64::engine::general_purpose::STANDARD.encode(self.to_png()?);
+        let (w, h) = (self.width, self.height);
+        Ok(format!(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n\
+             <svg xmlns=\"http://www.w3.org/2000/svg\" xmlns:xlink=\"http://www.w3.org/1999/xlink\" \
+             width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n\
+             <image x=\"0\" y=\"0\" width=\"{w}\" height=\"{h}\" href=\"data:image/png;base64,{data}\" \
+             xlink:href=\"data:image/png;base64,{data}\"/>\n</svg>\n"
+        ))
+    }
+
+    /// Write the image to `path` atomically, as PNG or as SVG ([`Image::to_svg`]) by the file's
+    /// extension (`.png` or `.svg`, any case).
+    ///
+    /// # Errors
+    /// [`RenderError::InvalidInput`] for another extension (before anything is written),
+    /// [`RenderError::Encode`], [`RenderError::Io`].
+    pub fn write(&self, path: &Path) -> Result<(), RenderError> {
+        let bytes = match crate::plot::PlotFormat::from_path(path)? {
+            crate::plot::PlotFormat::Png => self.to_png()?,
+            crate::plot::PlotFormat::Svg => self.to_svg()?.into_bytes(),
+        };
+        crate::io::write_atomic(path, &bytes)
     }
 
     /// Number of distinct colours (RGBA) in the image. Cost `O(pixels log pixels)`.

@@ -35,16 +35,19 @@ pub mod io;
 pub mod plot;
 pub mod raster;
 pub mod report;
+mod scale;
 pub mod texture;
 
 pub use camera::{UpAxis, View};
-pub use colormap::{colorize, diverging, qualitative, viridis, ColorMap, Rgb, ValueRange};
+pub use colormap::{
+    colorize, diverging, qualitative, unit_position, viridis, ColorMap, Rgb, ValueRange,
+};
 pub use error::RenderError;
 pub use figure::{function_row, texture_transfer_row};
 pub use image::Image;
 pub use plot::{
-    colorbar, titled, CurveSeries, DiagramPlot, DiagramSeries, EnergyPlot, EnergySeries,
-    ErrorCurvePlot, PlotFormat,
+    colorbar, linear_ticks, titled, AxisTicks, CurveSeries, DiagramPlot, DiagramSeries, EnergyPlot,
+    EnergySeries, ErrorCurvePlot, PlotFormat,
 };
 pub use raster::{render, render_function, Background, Framing, RenderOptions, Wireframe};
 pub use report::{Report, Section};

@@ -19,6 +19,12 @@
 //! (ties: the lower face index). Samples are taken at `supersample^2` points per pixel and averaged
 //! (anti-aliasing); the background fills the uncovered samples, or alpha does when it is transparent.
 //!
+//! **Scale.** The picture does not change when the mesh is scaled, so all of the above is computed
+//! on the coordinates multiplied by a power of two `2^-k` that brings the largest absolute
+//! coordinate into `(0.5, 1]` (exact: the scaled mesh is the same mesh): coordinates near `1e308`
+//! or `1e-310` then neither overflow nor underflow in `p - c`, `|p - c|^2` or the normals' cross
+//! products, and the image is the one of the mesh at unit scale.
+//!
 //! **Cost.** `O(n + m)` to project and bin the `n` vertices and `m` faces per view, plus one
 //! edge-function test per sample of each face's bounding box: `O(samples + m)` for meshes whose
 //! triangles do not overlap much. Rows are split into bands drawn in parallel (rayon); every band
@@ -27,6 +33,7 @@
 use crate::camera::{dot, UpAxis, View};
 use crate::colormap::{colorize, ColorMap, Rgb, ValueRange};
 use crate::image::{check_size, Image};
+use crate::scale::{bounds, mul_pow2, unit_points};
 use crate::RenderError;
 use rayon::prelude::*;
 use tofu_geometry::TriMesh;
@@ -176,26 +183,91 @@ impl RenderOptions {
 }
 
 /// The centre `c` (of the bounding box) and radius `r = max |p - c|` of the sphere every view frames,
-/// in the y-up frame of `up`.
+/// in the y-up frame of `up`. Computed on the coordinates scaled by a power of two `2^-k` (the
+/// largest absolute coordinate in `(0.5, 1]`) and scaled back, so it neither overflows nor
+/// underflows for coordinates near the ends of the finite numbers; `r` is `+inf` only when the true
+/// radius exceeds the largest finite number (a mesh spanning more than `±1e308`). Cost `O(n)`.
 pub fn bounding_sphere(mesh: &TriMesh, up: UpAxis) -> ([f64; 3], f64) {
-    let pts: Vec<[f64; 3]> = mesh.vertices().iter().map(|&p| up.to_y_up(p)).collect();
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in &pts {
-        for d in 0..3 {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
+    let f = Framed::new(mesh, up);
+    (
+        f.centre.map(|c| mul_pow2(c, f.exponent)),
+        mul_pow2(f.radius, f.exponent),
+    )
+}
+
+/// A mesh's vertices at a unit scale, relative to the centre of their bounding box: `q_i = (p_i -
+/// c) 2^-k`, with `p` in the y-up frame and `k` chosen so that the largest absolute coordinate of
+/// `p 2^-k` is in `(0.5, 1]`: every coordinate of `q_i` is in `[-1, 1]`, `|q_i| <= sqrt 3`, and
+/// nothing overflows or underflows.
+pub(crate) struct Framed {
+    /// `q_i`.
+    pub pts: Vec<[f64; 3]>,
+    /// `c 2^-k`.
+    pub centre: [f64; 3],
+    /// `max |q_i|`.
+    pub radius: f64,
+    /// `k`.
+    pub exponent: i32,
+}
+
+impl Framed {
+    pub(crate) fn new(mesh: &TriMesh, up: UpAxis) -> Framed {
+        let (mut pts, exponent) = unit_points(mesh, up);
+        let (lo, hi) = bounds(&pts);
+        let centre = [0, 1, 2].map(|d| 0.5 * lo[d] + 0.5 * hi[d]);
+        for p in &mut pts {
+            *p = [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]];
+        }
+        let radius = pts.iter().map(|&q| dot(q, q).sqrt()).fold(0.0, f64::max);
+        Framed {
+            pts,
+            centre,
+            radius,
+            exponent,
         }
     }
-    let c = [0, 1, 2].map(|d| (lo[d] + hi[d]) / 2.0);
-    let r = pts
-        .iter()
-        .map(|p| {
-            let q = [p[0] - c[0], p[1] - c[1], p[2] - c[2]];
-            dot(q, q).sqrt()
-        })
-        .fold(0.0, f64::max);
-    (c, r)
+}
+
+/// Area-weighted vertex normals of the points `pts` (unit length; zero for a vertex whose faces
+/// all have zero area).
+fn vertex_normals(pts: &[[f64; 3]], faces: &[[usize; 3]]) -> Vec<[f64; 3]> {
+    let mut out = vec![[0.0; 3]; pts.len()];
+    for f in faces {
+        let [a, b, c] = f.map(|i| pts[i]);
+        let n = crate::camera::cross(
+            [b[0] - a[0], b[1] - a[1], b[2] - a[2]],
+            [c[0] - a[0], c[1] - a[1], c[2] - a[2]],
+        );
+        for &i in f {
+            for d in 0..3 {
+                out[i][d] += n[d];
+            }
+        }
+    }
+    for n in &mut out {
+        let l = dot(*n, *n).sqrt();
+        if l > 0.0 {
+            *n = n.map(|x| x / l);
+        }
+    }
+    out
+}
+
+/// `Ok` if `mesh` can be drawn: it has a face, and its vertices do not all coincide.
+///
+/// # Errors
+/// [`RenderError::InvalidInput`] saying which of the two fails.
+pub fn check_drawable(mesh: &TriMesh) -> Result<(), RenderError> {
+    if mesh.n_faces() == 0 {
+        return Err(RenderError::invalid("the mesh has no faces to draw"));
+    }
+    let v = mesh.vertices();
+    if v.iter().all(|p| *p == v[0]) {
+        return Err(RenderError::invalid(
+            "all vertices of the mesh coincide: nothing to frame",
+        ));
+    }
+    Ok(())
 }
 
 /// One projected vertex: screen x, y in samples, depth (smaller is nearer), shaded colour.
@@ -229,10 +301,10 @@ pub fn render(
             mesh.n_vertices()
         )));
     }
-    if mesh.n_faces() == 0 {
-        return Err(RenderError::invalid("the mesh has no faces to draw"));
-    }
-    let (centre, radius) = bounding_sphere(mesh, options.up);
+    check_drawable(mesh)?;
+    // Everything below is computed at a unit scale (`Framed`): the picture is invariant under
+    // scaling, and coordinates near 1e308 or 1e-310 neither overflow nor underflow there.
+    let Framed { pts, radius, .. } = Framed::new(mesh, options.up);
     if radius <= 0.0 {
         return Err(RenderError::invalid(
             "all vertices of the mesh coincide: nothing to frame",
@@ -240,19 +312,7 @@ pub fn render(
     }
     let ss = options.supersample as usize;
     let (sw, sh) = (options.width as usize * ss, options.height as usize * ss);
-    let pts: Vec<[f64; 3]> = mesh
-        .vertices()
-        .iter()
-        .map(|&p| {
-            let q = options.up.to_y_up(p);
-            [q[0] - centre[0], q[1] - centre[1], q[2] - centre[2]]
-        })
-        .collect();
-    let normals: Vec<[f64; 3]> = mesh
-        .vertex_normals()
-        .into_iter()
-        .map(|n| options.up.to_y_up(n))
-        .collect();
+    let normals = vertex_normals(&pts, mesh.faces());
     let base: Vec<[f32; 3]> = colors.iter().map(|c| c.map(|x| x as f32 / 255.0)).collect();
 
     // Project every view; bin (view, face) pairs by band of sample rows.

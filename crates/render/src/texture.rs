@@ -9,15 +9,33 @@
 //! shape 2 (here the source, the shape being coloured) naming the vertex of shape 1 (the target,
 //! the shape carrying the texture) it maps to.
 
-use crate::colormap::Rgb;
-use crate::RenderError;
+use crate::colormap::{unit_position, Rgb};
+use crate::scale::{bounds, unit_points};
+use crate::{RenderError, UpAxis};
 use tofu_geometry::TriMesh;
 
 /// Light and dark squares of the default checkerboard.
 pub const CHECKER_COLORS: [Rgb; 2] = [[235, 235, 235], [60, 60, 60]];
 
-fn bbox(mesh: &TriMesh) -> ([f64; 3], [f64; 3]) {
-    mesh.bounding_box()
+/// Most squares a checkerboard may have along its longest side (a million: far more than the
+/// vertices of any mesh can show, and small enough that cell indices never overflow).
+pub const MAX_SQUARES: usize = 1 << 20;
+
+fn check_squares(squares: usize) -> Result<(), RenderError> {
+    if squares == 0 || squares > MAX_SQUARES {
+        return Err(RenderError::invalid(format!(
+            "a checkerboard needs 1 to {MAX_SQUARES} squares, not {squares}"
+        )));
+    }
+    Ok(())
+}
+
+/// The vertices at a unit scale (a power of two, so every ratio below is unchanged) with their
+/// bounding box: differences of coordinates near `1e308` do not overflow there.
+fn unit_box(mesh: &TriMesh) -> (Vec<[f64; 3]>, [f64; 3], [f64; 3]) {
+    let (pts, _) = unit_points(mesh, UpAxis::Y);
+    let (lo, hi) = bounds(&pts);
+    (pts, lo, hi)
 }
 
 /// A 3-D checkerboard: vertex `p` is coloured `colors[(floor(p_x / s) + floor(p_y / s) +
@@ -25,26 +43,21 @@ fn bbox(mesh: &TriMesh) -> ([f64; 3], [f64; 3]) {
 /// are about `squares` cubes along the longest side. Cost `O(n)`.
 ///
 /// # Errors
-/// [`RenderError::InvalidInput`] if `squares` is 0.
+/// [`RenderError::InvalidInput`] if `squares` is 0 or above [`MAX_SQUARES`].
 pub fn checkerboard_xyz(
     mesh: &TriMesh,
     squares: usize,
     colors: [Rgb; 2],
 ) -> Result<Vec<Rgb>, RenderError> {
-    if squares == 0 {
-        return Err(RenderError::invalid(
-            "a checkerboard needs at least one square",
-        ));
-    }
-    let (lo, hi) = bbox(mesh);
+    check_squares(squares)?;
+    let (pts, lo, hi) = unit_box(mesh);
     let longest = (0..3).map(|d| hi[d] - lo[d]).fold(0.0, f64::max);
     let s = if longest > 0.0 {
         longest / squares as f64
     } else {
         1.0
     };
-    Ok(mesh
-        .vertices()
+    Ok(pts
         .iter()
         .map(|p| {
             let k: i64 = (0..3).map(|d| ((p[d] - lo[d]) / s).floor() as i64).sum();
@@ -59,18 +72,14 @@ pub fn checkerboard_xyz(
 ///
 /// # Errors
 /// [`RenderError::InvalidInput`] if the lengths differ, are 0, a value is not finite, or `squares`
-/// is 0.
+/// is 0 or above [`MAX_SQUARES`].
 pub fn checkerboard_uv(
     u: &[f64],
     v: &[f64],
     squares: usize,
     colors: [Rgb; 2],
 ) -> Result<Vec<Rgb>, RenderError> {
-    if squares == 0 {
-        return Err(RenderError::invalid(
-            "a checkerboard needs at least one square",
-        ));
-    }
+    check_squares(squares)?;
     if u.len() != v.len() || u.is_empty() {
         return Err(RenderError::invalid(format!(
             "checkerboard coordinates of lengths {} and {} (need equal, non-zero)",
@@ -87,16 +96,23 @@ pub fn checkerboard_uv(
         }
         let lo = x.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        Ok((lo, if hi > lo { hi - lo } else { 1.0 }))
+        Ok(if hi > lo { (lo, hi) } else { (lo, lo + 1.0) })
     };
-    let (ul, us) = range(u, "u")?;
-    let (vl, vs) = range(v, "v")?;
-    let cell = |x: f64, lo: f64, span: f64| {
-        (((x - lo) / span * squares as f64).floor() as i64).min(squares as i64 - 1)
+    let (ul, uh) = range(u, "u")?;
+    let (vl, vh) = range(v, "v")?;
+    // The position in [0, 1] without overflow (a range like [-1e308, 1e308]); a constant
+    // coordinate (lo + 1 == lo for huge values) is cell 0.
+    let cell = |x: f64, lo: f64, hi: f64| {
+        let t = if hi > lo {
+            unit_position(x, lo, hi)
+        } else {
+            0.0
+        };
+        ((t * squares as f64).floor() as i64).clamp(0, squares as i64 - 1)
     };
     Ok(u.iter()
         .zip(v)
-        .map(|(&a, &b)| colors[(cell(a, ul, us) + cell(b, vl, vs)).rem_euclid(2) as usize])
+        .map(|(&a, &b)| colors[(cell(a, ul, uh) + cell(b, vl, vh)).rem_euclid(2) as usize])
         .collect())
 }
 
@@ -104,9 +120,8 @@ pub fn checkerboard_uv(
 /// box (an axis of zero extent gives mid-grey 128). Smoothly varying and different on the left and
 /// the right of a symmetric shape, so flips are visible. Cost `O(n)`.
 pub fn coordinate_colors(mesh: &TriMesh) -> Vec<Rgb> {
-    let (lo, hi) = bbox(mesh);
-    mesh.vertices()
-        .iter()
+    let (pts, lo, hi) = unit_box(mesh);
+    pts.iter()
         .map(|p| {
             [0, 1, 2].map(|d| {
                 let span = hi[d] - lo[d];
@@ -125,7 +140,8 @@ pub fn coordinate_colors(mesh: &TriMesh) -> Vec<Rgb> {
 /// one texture. Cost `O(n)`.
 ///
 /// # Errors
-/// [`RenderError::InvalidInput`] if `squares` is 0 or `dark` is outside `[0, 1]`.
+/// [`RenderError::InvalidInput`] if `squares` is 0 or above [`MAX_SQUARES`], or `dark` is outside
+/// `[0, 1]`.
 pub fn checkered_coordinates(
     mesh: &TriMesh,
     squares: usize,

@@ -48,6 +48,9 @@ impl DiagramSeries {
     }
 }
 
+/// Largest marker radius of a [`DiagramPlot`] (pixels).
+pub const MAX_POINT_RADIUS: u32 = 64;
+
 /// A persistence-diagram plot of one or more diagrams.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DiagramPlot {
@@ -59,7 +62,7 @@ pub struct DiagramPlot {
     pub width: u32,
     /// Height in pixels (default 520).
     pub height: u32,
-    /// Radius of a point marker in pixels (default 4).
+    /// Radius of a point marker in pixels, 1 to [`MAX_POINT_RADIUS`] (default 4; 0 is drawn as 1).
     pub point_radius: u32,
 }
 
@@ -84,6 +87,12 @@ impl DiagramPlot {
     /// The axis range `[lo, hi]` (both axes) and whether the diagrams are super-level (most points
     /// with `birth >= death`).
     fn layout(&self) -> Result<((f64, f64), bool), RenderError> {
+        if self.point_radius > MAX_POINT_RADIUS {
+            return Err(RenderError::invalid(format!(
+                "diagram point radius {} is above the limit of {MAX_POINT_RADIUS} pixels",
+                self.point_radius
+            )));
+        }
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         let (mut above, mut below) = (0usize, 0usize);
         for s in &self.series {

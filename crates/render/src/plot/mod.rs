@@ -13,10 +13,12 @@
 pub mod curves;
 pub mod diagram;
 pub mod energy;
+pub mod ticks;
 
 pub use curves::{CurveSeries, ErrorCurvePlot};
 pub use diagram::{DiagramPlot, DiagramSeries};
 pub use energy::{EnergyPlot, EnergySeries};
+pub use ticks::{linear_ticks, AxisTicks};
 
 use crate::colormap::Rgb;
 use crate::image::{check_size, Image};
@@ -38,19 +40,20 @@ impl PlotFormat {
     /// The format named by the file's extension (`.png` or `.svg`, any case).
     ///
     /// # Errors
-    /// [`RenderError::InvalidInput`] naming the file for any other extension.
+    /// [`RenderError::InvalidInput`] naming the file and its extension for any other extension
+    /// (or none).
     pub fn from_path(path: &Path) -> Result<PlotFormat, RenderError> {
-        match path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(|e| e.to_ascii_lowercase())
-            .as_deref()
-        {
+        let ext = path.extension().map(|e| e.to_string_lossy().into_owned());
+        match ext.as_deref().map(str::to_ascii_lowercase).as_deref() {
             Some("png") => Ok(PlotFormat::Png),
             Some("svg") => Ok(PlotFormat::Svg),
             _ => Err(RenderError::invalid(format!(
-                "{}: a plot is written as .png or .svg",
-                path.display()
+                "{}: the file name must end in .png or .svg, not {}",
+                path.display(),
+                match ext {
+                    Some(e) => format!("'.{e}'"),
+                    None => "in no extension".into(),
+                }
             ))),
         }
     }
@@ -98,9 +101,10 @@ fn check_plot_size(width: u32, height: u32) -> Result<(), RenderError> {
     Ok(())
 }
 
-/// `Ok` if `[lo, hi]` is a usable axis range (finite, `lo < hi`), else an error naming `what`.
+/// `Ok` if `[lo, hi]` is a usable axis range (finite, `lo < hi`, and `hi - lo` finite: plotters'
+/// key points never end for a width that overflows), else an error naming `what`.
 pub(crate) fn check_range(lo: f64, hi: f64, what: &str) -> Result<(), RenderError> {
-    if lo.is_finite() && hi.is_finite() && lo < hi {
+    if lo.is_finite() && hi.is_finite() && lo < hi && (hi - lo).is_finite() {
         Ok(())
     } else {
         Err(RenderError::invalid(format!(
@@ -207,6 +211,10 @@ macro_rules! plot_outputs {
 }
 pub(crate) use plot_outputs;
 
+/// Largest font size [`text_image`] accepts (pixels): a glyph is rasterised over its whole box, so
+/// the cost grows as the square of the size.
+pub const MAX_FONT_SIZE: f64 = 512.0;
+
 /// A `width x height` white image with `text` centred in it, drawn from the embedded font at
 /// `font_size` pixels: a title to put above a rendered panel with [`Image::vstack`].
 ///
@@ -220,9 +228,9 @@ pub fn text_image(
 ) -> Result<Image, RenderError> {
     use plotters::prelude::*;
     use plotters::style::text_anchor::{HPos, Pos, VPos};
-    if !(font_size.is_finite() && font_size > 0.0) {
+    if !(font_size.is_finite() && font_size > 0.0 && font_size <= MAX_FONT_SIZE) {
         return Err(RenderError::invalid(format!(
-            "font size {font_size} must be > 0"
+            "font size {font_size} must be > 0 and at most {MAX_FONT_SIZE} pixels"
         )));
     }
     raw_bitmap(width, height, |root| {
@@ -247,7 +255,10 @@ pub fn titled(image: &Image, title: &str) -> Result<Image, RenderError> {
 
 /// A horizontal colour bar: the map's colours from `lo` (left) to `hi` (right) with a labelled
 /// axis under them, `width x height` pixels (at least 160 x 60), e.g. to put under a rendering with
-/// [`Image::vstack`].
+/// [`Image::vstack`]. The bar is drawn on the unit interval: the colour at horizontal position `t`
+/// is `map(t)`, and a tick of value `v` (from [`linear_ticks`], 3 ticks below 300 pixels of width,
+/// else 4 or more) sits at `t = (v - lo) / (hi - lo)` computed without overflow, so any finite range
+/// works, `[-1e308, 1e308]` included. Cost `O(width x height)`.
 ///
 /// # Errors
 /// [`RenderError::InvalidInput`] for a bad size or a range that is not finite with `lo < hi`,
@@ -261,44 +272,98 @@ pub fn colorbar(
     height: u32,
 ) -> Result<Image, RenderError> {
     use plotters::prelude::*;
-    check_range(lo, hi, "colour bar")?;
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(RenderError::invalid(format!(
+            "colour bar: the range [{lo}, {hi}] must be finite with low < high"
+        )));
+    }
     if width < 160 || height < 60 {
         return Err(RenderError::invalid(format!(
             "colour bar size {width} x {height}: needs at least 160 x 60 pixels"
         )));
     }
+    let ticks = linear_ticks(lo, hi, if width < 300 { 3 } else { 4 })?;
     raw_bitmap(width, height, |root| {
+        use plotters::style::text_anchor::{HPos, Pos, VPos};
         root.fill(&WHITE).map_err(plot_err)?;
         let mut chart = ChartBuilder::on(&root)
             .margin_left(24)
             .margin_right(24)
             .margin_top(6)
             .x_label_area_size(if label.is_empty() { 22 } else { 40 })
-            .build_cartesian_2d(lo..hi, 0.0..1.0)
+            .build_cartesian_2d(
+                UnitAxis {
+                    ticks: ticks.positions.clone(),
+                },
+                0.0..1.0,
+            )
             .map_err(plot_err)?;
+        // plotters draws the axis, the tick marks and the description; the tick labels are drawn
+        // below, moved inwards where a long one would stick out of the image.
         chart
             .configure_mesh()
             .disable_y_axis()
             .disable_mesh()
-            .x_labels(5)
             .x_desc(label)
             .label_style(("sans-serif", 13))
             .axis_desc_style(("sans-serif", 14))
-            .x_label_formatter(&|v| diagram::format_tick(*v))
+            .x_label_formatter(&|_| String::new())
             .draw()
             .map_err(plot_err)?;
         let steps = 256;
-        let span = hi - lo;
         chart
             .draw_series((0..steps).map(|i| {
-                let a = lo + span * i as f64 / steps as f64;
-                let b = lo + span * (i + 1) as f64 / steps as f64;
+                let a = i as f64 / steps as f64;
+                let b = (i + 1) as f64 / steps as f64;
                 let c = map.at((i as f64 + 0.5) / steps as f64);
                 Rectangle::new([(a, 0.0), (b, 1.0)], rgb(c).filled())
             }))
             .map_err(plot_err)?;
+        let style = TextStyle::from(("sans-serif", 13).into_font())
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Left, VPos::Top));
+        for (t, text) in ticks.positions.iter().zip(&ticks.labels) {
+            let (x, y) = chart.backend_coord(&(*t, 0.0));
+            let (w, _) = root.estimate_text_size(text, &style).map_err(plot_err)?;
+            let left = (x - w as i32 / 2).clamp(0, (width as i32 - w as i32).max(0));
+            root.draw_text(text, &style, (left, y + 8))
+                .map_err(plot_err)?;
+        }
         root.present().map_err(plot_err)
     })
+}
+
+/// The unit interval as a plotters axis with the given key points (the colour bar's).
+struct UnitAxis {
+    ticks: Vec<f64>,
+}
+
+impl plotters::coord::ranged1d::Ranged for UnitAxis {
+    type FormatOption = plotters::coord::ranged1d::DefaultFormatting;
+    type ValueType = f64;
+
+    /// `t` in `[0, 1]` to pixels, as plotters maps its own f64 ranges.
+    fn map(&self, t: &f64, limit: (i32, i32)) -> i32 {
+        let length = (limit.1 - limit.0) as f64;
+        let t = t.clamp(0.0, 1.0);
+        if length >= 0.0 {
+            limit.0 + (length * t + 1e-3).floor() as i32
+        } else {
+            limit.0 + (length * t - 1e-3).ceil() as i32
+        }
+    }
+
+    fn key_points<H: plotters::coord::ranged1d::KeyPointHint>(&self, hint: H) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            Vec::new()
+        } else {
+            self.ticks.clone()
+        }
+    }
+
+    fn range(&self) -> std::ops::Range<f64> {
+        0.0..1.0
+    }
 }
 
 /// `[lo, hi]` padded by `pad` of its width (a zero-width range becomes `[v - 0.5, v + 0.5]`).
