@@ -9,7 +9,7 @@
 //!
 //! Indices are checked against the vertex counts given; every error names the file and the line.
 
-use crate::error::{read_bytes, text};
+use crate::error::{read_bytes, show, text};
 use crate::FormatError;
 use std::collections::HashMap;
 use std::path::Path;
@@ -96,7 +96,7 @@ pub fn parse_vts(bytes: &[u8], name: &Path, n: usize) -> Result<Vec<usize>, Form
                 FormatError::parse(
                     name,
                     Some(line),
-                    format!("'{t}' is not a 1-based vertex of a {n}-vertex mesh"),
+                    format!("'{}' is not a 1-based vertex of a {n}-vertex mesh", show(t)),
                 )
             })?;
         out.push(v - 1);
@@ -132,12 +132,13 @@ pub fn parse_landmark_file(
         let vertices: Vec<usize> = cells
             .map(|c| {
                 c.parse()
-                    .map_err(|_| at(format!("'{c}' is not a 0-based vertex index")))
+                    .map_err(|_| at(format!("'{}' is not a 0-based vertex index", show(c))))
             })
             .collect::<Result<_, _>>()?;
         if vertices.is_empty() {
             return Err(at(format!(
-                "expected 'NAME V1 [V2 ...]', found only '{shape}'"
+                "expected 'NAME V1 [V2 ...]', found only '{}'",
+                show(&shape)
             )));
         }
         match count {
@@ -151,7 +152,7 @@ pub fn parse_landmark_file(
             _ => {}
         }
         if out.insert(shape.clone(), vertices).is_some() {
-            return Err(at(format!("shape '{shape}' is listed twice")));
+            return Err(at(format!("shape '{}' is listed twice", show(&shape))));
         }
     }
     if out.is_empty() {
@@ -172,14 +173,19 @@ pub fn check_landmarks<'a>(
     n: usize,
 ) -> Result<&'a [usize], FormatError> {
     let l = file.get(shape).ok_or_else(|| {
-        FormatError::parse(path, None, format!("no landmarks for shape '{shape}'"))
+        FormatError::parse(
+            path,
+            None,
+            format!("no landmarks for shape '{}'", show(shape)),
+        )
     })?;
     if let Some(v) = l.iter().find(|&&v| v >= n) {
         return Err(FormatError::parse(
             path,
             None,
             format!(
-                "shape '{shape}': landmark vertex {v} is out of range (the mesh has {n} vertices)"
+                "shape '{}': landmark vertex {v} is out of range (the mesh has {n} vertices)",
+                show(shape)
             ),
         ));
     }
@@ -222,7 +228,7 @@ pub fn parse_landmark_pairs(
         let parse = |c: &str, n: usize| -> Result<usize, FormatError> {
             let v: usize = c
                 .parse()
-                .map_err(|_| at(format!("'{c}' is not a vertex index")))?;
+                .map_err(|_| at(format!("'{}' is not a vertex index", show(c))))?;
             if v >= n {
                 return Err(at(format!(
                     "vertex {v} is out of range (the mesh has {n} vertices)"

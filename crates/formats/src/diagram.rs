@@ -6,7 +6,7 @@
 //! and `-inf` are accepted (essential classes); NaN is refused. `#` lines and blank lines are
 //! skipped.
 
-use crate::error::{read_bytes, text};
+use crate::error::{read_bytes, show, text};
 use crate::FormatError;
 use std::path::Path;
 use tofu_persistence::Diagram;
@@ -83,7 +83,7 @@ pub fn parse_diagram_csv(bytes: &[u8], name: &Path) -> Result<DiagramFile, Forma
                 .ok_or_else(|| at(format!("missing column {}", j + 1)))?;
             let v: f64 = c
                 .parse()
-                .map_err(|_| at(format!("'{c}' is not a number")))?;
+                .map_err(|_| at(format!("'{}' is not a number", show(c))))?;
             if v.is_nan() {
                 return Err(at("NaN in a diagram".into()));
             }

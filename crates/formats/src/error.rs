@@ -76,3 +76,38 @@ pub(crate) fn ext(path: &std::path::Path) -> String {
         .unwrap_or("")
         .to_ascii_lowercase()
 }
+
+/// A piece of the input as an error message shows it, on one line: control characters (line feed,
+/// carriage return, NUL, escape, ...) and the Unicode line and paragraph separators escaped as Rust
+/// writes them (`\r`, `\0`, `\u{1b}`), and at most 40 characters kept, then `...`.
+pub(crate) fn show(token: &str) -> String {
+    let mut out = String::new();
+    for (i, c) in token.chars().enumerate() {
+        if i == 40 {
+            out.push_str("...");
+            break;
+        }
+        if c.is_control() || c == '\u{2028}' || c == '\u{2029}' {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Another library's message (npyz's may span lines, and quote the file) on one line: every run
+/// of whitespace and control characters becomes one space, and at most 200 characters are kept.
+pub(crate) fn one_line(message: &str) -> String {
+    let words: Vec<&str> = message
+        .split(|c: char| c.is_whitespace() || c.is_control())
+        .filter(|w| !w.is_empty())
+        .collect();
+    let joined = words.join(" ");
+    if joined.chars().count() > 200 {
+        let cut: String = joined.chars().take(200).collect();
+        format!("{cut}...")
+    } else {
+        joined
+    }
+}

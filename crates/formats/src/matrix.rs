@@ -7,7 +7,7 @@
 //! their last bits, as numpy's `astype(float)` does), booleans as 0 / 1 — in either byte order and
 //! C or Fortran order. Matrices are returned row-major. Reading costs O(file size).
 
-use crate::error::{ext, read_bytes, text};
+use crate::error::{ext, one_line, read_bytes, show, text};
 use crate::FormatError;
 use std::path::Path;
 
@@ -84,9 +84,9 @@ fn parse_text(bytes: &[u8], path: &Path) -> Result<Matrix, FormatError> {
             }
             let v: f64 = tok
                 .parse()
-                .map_err(|_| at(format!("'{tok}' is not a number")))?;
+                .map_err(|_| at(format!("'{}' is not a number", show(tok))))?;
             if !v.is_finite() {
-                return Err(at(format!("value '{tok}' is not finite")));
+                return Err(at(format!("value '{}' is not finite", show(tok))));
             }
             data.push(v);
         }
@@ -109,9 +109,24 @@ fn parse_text(bytes: &[u8], path: &Path) -> Result<Matrix, FormatError> {
 
 fn parse_npy(bytes: &[u8], path: &Path) -> Result<Matrix, FormatError> {
     let bad = |m: String| FormatError::parse(path, None, m);
+    // npyz allocates the header length the preamble declares (up to 4 GiB in versions 2 and 3)
+    // before reading it: a length the file cannot hold is refused first.
+    if let [b'\x93', b'N', b'U', b'M', b'P', b'Y', 2 | 3, 0, l0, l1, l2, l3, rest @ ..] = bytes {
+        let declared = u32::from_le_bytes([*l0, *l1, *l2, *l3]);
+        if usize::try_from(declared).map_or(true, |d| d > rest.len()) {
+            return Err(bad(format!(
+                "the header declares {declared} bytes, but only {} follow the preamble",
+                rest.len()
+            )));
+        }
+    }
     let mut cursor = std::io::Cursor::new(bytes);
-    let header = npyz::NpyHeader::from_reader(&mut cursor)
-        .map_err(|e| bad(format!("not a valid .npy file ({e})")))?;
+    let header = npyz::NpyHeader::from_reader(&mut cursor).map_err(|e| {
+        bad(format!(
+            "not a valid .npy file ({})",
+            one_line(&e.to_string())
+        ))
+    })?;
     let data_bytes = &bytes[(cursor.position() as usize).min(bytes.len())..];
     let npy = npyz::NpyFile::with_header(header, data_bytes);
     let shape = npy.shape().to_vec();
@@ -178,7 +193,7 @@ fn npy_values(npy: npyz::NpyFile<&[u8]>) -> Result<Vec<f64>, String> {
     let DType::Plain(ts) = &dtype else {
         return Err(format!(
             "unsupported dtype {} (a structured or array dtype; expected numbers)",
-            dtype.descr()
+            one_line(&dtype.descr())
         ));
     };
     fn conv<T: npyz::Deserialize>(
@@ -187,7 +202,7 @@ fn npy_values(npy: npyz::NpyFile<&[u8]>) -> Result<Vec<f64>, String> {
     ) -> Result<Vec<f64>, String> {
         npy.into_vec::<T>()
             .map(|v| v.into_iter().map(f).collect())
-            .map_err(|e| format!("cannot read the array data ({e})"))
+            .map_err(|e| format!("cannot read the array data ({})", one_line(&e.to_string())))
     }
     match (ts.type_char(), ts.size_field()) {
         (TypeChar::Float, 8) => conv::<f64>(npy, |x| x),
