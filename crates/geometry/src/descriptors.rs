@@ -52,6 +52,11 @@ fn first_nonzero(basis: &Eigenbasis) -> Result<usize, GeometryError> {
 /// The most values (`n x` energies) a WKS may have: 2^28 f64, 2 GiB.
 pub const MAX_SIGNATURE_VALUES: usize = 1 << 28;
 
+/// The range of the WKS bandwidth `sigma`: within it `2 sigma^2` and the squared distances
+/// `(e - log lambda)^2` of the grid's energies (which lie within `2 sigma` of the log-spectrum)
+/// are finite, normal numbers, so every Gaussian weight is a number, not NaN.
+pub const WKS_SIGMA_RANGE: (f64, f64) = (1e-150, 1e150);
+
 /// The heat kernel signature `HKS(x, t) = sum_i exp(-lambda_i t) phi_i(x)^2` over the `k` basis
 /// functions, `n x times.len()`; with [`Scaling::UnitArea`] `lambda_i -> lambda_i S` and
 /// `phi_i -> phi_i sqrt(S)`. Eigenvalues below `1e-9 lambda_max` (the constant mode, zero up to
@@ -174,7 +179,8 @@ impl WksGrid {
     ///
     /// # Errors
     /// [`GeometryError::InvalidArgument`] if `n_energies == 0`, `sigma_factor` is not positive and
-    /// finite, or the basis has fewer than two distinct nonzero eigenvalues.
+    /// finite, the basis has fewer than two distinct nonzero eigenvalues, or `sigma` falls outside
+    /// [`WKS_SIGMA_RANGE`].
     pub fn full(
         basis: &Eigenbasis,
         n_energies: usize,
@@ -225,6 +231,15 @@ impl WksGrid {
             return Err(invalid("wks: need two distinct nonzero eigenvalues".into()));
         }
         let sigma = sigma_factor * (e_max - e_min) / n_energies as f64;
+        let (s_lo, s_hi) = WKS_SIGMA_RANGE;
+        if !(sigma >= s_lo && sigma <= s_hi) {
+            return Err(invalid(format!(
+                "wks: the bandwidth sigma = sigma_factor {sigma_factor:e} x log-spectrum width \
+                 {:.3} / {n_energies} energies = {sigma:e} is outside [{s_lo:e}, {s_hi:e}], \
+                 where its Gaussian can be evaluated; choose another sigma factor",
+                e_max - e_min
+            )));
+        }
         let (lo, hi) = if shrink {
             (e_min + 2.0 * sigma, e_max - 2.0 * sigma)
         } else {
@@ -266,24 +281,40 @@ pub fn wave_kernel_map_on_grid(
 }
 
 /// Normalised Gaussian weights `C_e exp(-(e - log lambda_i)^2 / (2 sigma^2))` over the nonzero
-/// eigenvalues (0 for the others), one row per energy.
+/// eigenvalues (0 for the others), one row per energy. When every exponential underflows (a
+/// `sigma` far below the spacing of the log-eigenvalues), the same weights are computed as
+/// `exp(-(d_i^2 - d_min^2) / (2 sigma^2))` normalised, `d_i = e - log lambda_i`, which is equal in
+/// exact arithmetic and keeps the nearest eigenvalues' weights at 1 instead of dividing 0 by 0.
+/// `sigma` is within [`WKS_SIGMA_RANGE`].
 fn wks_weights(basis: &Eigenbasis, energies: &[f64], sigma: f64, first: usize) -> Vec<Vec<f64>> {
+    let two_s2 = 2.0 * sigma * sigma;
     energies
         .iter()
         .map(|&e| {
-            let mut w: Vec<f64> = basis
+            let d2: Vec<f64> = basis
                 .eigenvalues
                 .iter()
-                .enumerate()
-                .map(|(i, &l)| {
-                    if i < first {
-                        0.0
-                    } else {
-                        (-(e - l.ln()).powi(2) / (2.0 * sigma * sigma)).exp()
-                    }
-                })
+                .map(|&l| (e - l.ln()).powi(2))
                 .collect();
-            let c: f64 = w.iter().sum();
+            let weights = |shift: f64| -> Vec<f64> {
+                d2.iter()
+                    .enumerate()
+                    .map(|(i, &d)| {
+                        if i < first {
+                            0.0
+                        } else {
+                            (-(d - shift) / two_s2).exp()
+                        }
+                    })
+                    .collect()
+            };
+            let mut w = weights(0.0);
+            let mut c: f64 = w.iter().sum();
+            if !(c > 0.0 && c.is_finite()) {
+                let nearest = d2[first..].iter().copied().fold(f64::INFINITY, f64::min);
+                w = weights(nearest);
+                c = w.iter().sum();
+            }
             for x in &mut w {
                 *x /= c;
             }
@@ -301,7 +332,8 @@ fn wks_weights(basis: &Eigenbasis, energies: &[f64], sigma: f64, first: usize) -
 ///
 /// # Errors
 /// [`GeometryError::InvalidArgument`] if `n_energies == 0`, `sigma_factor` is not positive and
-/// finite, or the basis has fewer than two distinct nonzero eigenvalues.
+/// finite, the basis has fewer than two distinct nonzero eigenvalues, or `sigma` falls outside
+/// [`WKS_SIGMA_RANGE`].
 pub fn wks(
     basis: &Eigenbasis,
     n_energies: usize,

@@ -232,3 +232,41 @@ fn a_wks_too_large_to_allocate_is_an_error() {
         "{e}"
     );
 }
+
+/// A bandwidth whose square underflows or overflows is refused naming it (issue 15: `tofu match
+/// --sigma-factor 5e-324` failed on "descriptors.d1[0, 0] = NaN is not finite"), and a tiny one
+/// that is still in range gives the limit of the Gaussian weights — each energy's nearest
+/// eigenvalue — instead of 0 / 0.
+#[test]
+fn wks_bandwidths_at_the_edges_give_numbers_or_errors() {
+    let b = small_basis();
+    for w in [5e-324, 1e-200, 1e300] {
+        for grid in [WksGrid::full(&b, 10, w), WksGrid::shrunk(&b, 10, w)] {
+            let e = grid.unwrap_err().to_string();
+            assert!(e.contains("sigma") && e.contains(&format!("{w:e}")), "{e}");
+        }
+    }
+    // sigma about 1e-100: every exp(-d^2 / (2 sigma^2)) underflows to 0.
+    let d = wks(&b, 6, 1e-100).unwrap();
+    let first = 1;
+    let grid = WksGrid::full(&b, 6, 1e-100).unwrap();
+    for (j, &e) in grid.energies.iter().enumerate() {
+        let nearest = (first..b.k())
+            .min_by(|&i, &k| {
+                let (di, dk) = (
+                    (e - b.eigenvalues[i].ln()).abs(),
+                    (e - b.eigenvalues[k].ln()).abs(),
+                );
+                di.total_cmp(&dk)
+            })
+            .unwrap();
+        for x in 0..d.nrows() {
+            let want = b.vectors[(x, nearest)].powi(2);
+            assert!(
+                d[(x, j)].is_finite() && (d[(x, j)] - want).abs() <= 1e-12 * want.max(1.0),
+                "energy {j}, vertex {x}: {} against {want}",
+                d[(x, j)]
+            );
+        }
+    }
+}
