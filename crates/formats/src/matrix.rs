@@ -109,14 +109,22 @@ fn parse_text(bytes: &[u8], path: &Path) -> Result<Matrix, FormatError> {
 
 fn parse_npy(bytes: &[u8], path: &Path) -> Result<Matrix, FormatError> {
     let bad = |m: String| FormatError::parse(path, None, m);
-    // npyz allocates the header length the preamble declares (up to 4 GiB in versions 2 and 3)
-    // before reading it: a length the file cannot hold is refused first.
-    if let [b'\x93', b'N', b'U', b'M', b'P', b'Y', 2 | 3, 0, l0, l1, l2, l3, rest @ ..] = bytes {
-        let declared = u32::from_le_bytes([*l0, *l1, *l2, *l3]);
-        if usize::try_from(declared).map_or(true, |d| d > rest.len()) {
+    // Two things npyz does not check are checked first. It allocates the header length the
+    // preamble declares (up to 4 GiB in versions 2 and 3) before reading it; and the
+    // Python-literal parser it reads the header with takes time exponential in how deep brackets
+    // nest (a 165-byte file with 22 open brackets ran past the fuzzer's 10-second limit).
+    if let Some((major, declared, rest)) = npy_preamble(bytes) {
+        if major > 1 && declared > rest.len() {
             return Err(bad(format!(
                 "the header declares {declared} bytes, but only {} follow the preamble",
                 rest.len()
+            )));
+        }
+        let depth = nesting_depth(&rest[..declared.min(rest.len())]);
+        if depth > MAX_HEADER_NESTING {
+            return Err(bad(format!(
+                "not a valid .npy file (its header nests brackets {depth} deep; a numeric array's \
+                 needs 2, and more than {MAX_HEADER_NESTING} are not read)"
             )));
         }
     }
@@ -183,6 +191,48 @@ fn parse_npy(bytes: &[u8], path: &Path) -> Result<Matrix, FormatError> {
         }
     };
     Ok(Matrix { rows, cols, data })
+}
+
+/// The most brackets a `.npy` header may hold open at once. A numeric array's header holds two
+/// (`{'descr': '<f8', 'fortran_order': False, 'shape': (2, 3), }`), a structured dtype a few more;
+/// the time of the header parser npyz uses grows geometrically with the depth (it about doubles
+/// per level), so a file of a few hundred bytes could hang a reader for hours.
+const MAX_HEADER_NESTING: usize = 8;
+
+/// The preamble of a `.npy` file: its major version, the header length it declares and the bytes
+/// after it; `None` if `bytes` does not start with a version 1, 2 or 3 preamble.
+fn npy_preamble(bytes: &[u8]) -> Option<(u8, usize, &[u8])> {
+    match bytes {
+        [b'\x93', b'N', b'U', b'M', b'P', b'Y', 1, 0, l0, l1, rest @ ..] => {
+            Some((1, usize::from(u16::from_le_bytes([*l0, *l1])), rest))
+        }
+        [b'\x93', b'N', b'U', b'M', b'P', b'Y', major @ (2 | 3), 0, l0, l1, l2, l3, rest @ ..] => {
+            let declared = u32::from_le_bytes([*l0, *l1, *l2, *l3]);
+            Some((
+                *major,
+                usize::try_from(declared).unwrap_or(usize::MAX),
+                rest,
+            ))
+        }
+        _ => None,
+    }
+}
+
+/// The most brackets (`(`, `[`, `{`) open at once in `text`, inside strings or not; a closing
+/// bracket closes the innermost of any kind. O(`text.len()`).
+fn nesting_depth(text: &[u8]) -> usize {
+    let (mut depth, mut deepest) = (0usize, 0usize);
+    for &b in text {
+        match b {
+            b'(' | b'[' | b'{' => {
+                depth += 1;
+                deepest = deepest.max(depth);
+            }
+            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    deepest
 }
 
 /// The values of a `.npy` array as f64, in file order, whatever its numeric dtype. Complex,

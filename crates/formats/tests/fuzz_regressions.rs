@@ -224,6 +224,32 @@ fn npyz_messages_spanning_lines_are_put_on_one() {
 }
 
 #[test]
+fn a_npy_header_nesting_brackets_deep_is_refused_before_it_is_parsed() {
+    // Twelve balanced levels: parsed in milliseconds, but past the limit, so refused for it.
+    let header = format!("{{'descr': {}'<f8'{}, }}\n", "[".repeat(11), "]".repeat(11));
+    let mut bytes = npy_preamble(1, header.len() as u32);
+    bytes.extend(header.as_bytes());
+    let e = parse_matrix(&bytes, Path::new("f.npy"), MatrixFormat::Npy).unwrap_err();
+    assert!(e.to_string().contains("nests brackets 12 deep"), "{e}");
+    // read_function: 22 open brackets in a 164-byte file ran past the fuzzer's 10-second limit
+    // (npyz's header parser takes time exponential in the depth).
+    let found =
+        b"\x93NUMPY\x01\x00v\x00{'descr': '<f2', 'fortran_ord\x0ber': False,                     \
+[[[[[[[[[[[[[[[[[[[[[[        'shape':\"(5,), }       (  !             \x0d\x0a         \x0a\x00\
+\xc0 \xbc\x00\x00\xfe<\x00@";
+    let e = parse_matrix(found, Path::new("f.npy"), MatrixFormat::Npy).unwrap_err();
+    let s = assert_one_line(&e, "f.npy");
+    assert!(s.contains("nests brackets 24 deep"), "{s}");
+    // A structured dtype four brackets deep is still parsed, and refused for its dtype.
+    let header = b"{'descr': [('a', '<f8', (2,))], 'fortran_order': False, 'shape': (1,), }\n";
+    let mut bytes = npy_preamble(1, header.len() as u32);
+    bytes.extend(header);
+    bytes.extend([0u8; 16]);
+    let e = parse_matrix(&bytes, Path::new("f.npy"), MatrixFormat::Npy).unwrap_err();
+    assert!(e.to_string().contains("unsupported dtype"), "{e}");
+}
+
+#[test]
 fn pairs_errors_stay_one_line() {
     let e = parse_pairs(b"a b c d\n", txt()).unwrap_err();
     assert_one_line(&e, "f.txt");
