@@ -50,8 +50,10 @@ enum Command {
     Match(commands::match_cmd::Args),
     /// Mean geodesic error (and cumulative curve) of a point-to-point map against ground truth.
     Eval(commands::eval::Args),
-    /// Map and evaluate every pair of a benchmark with several methods.
-    Bench(commands::bench::Args),
+    /// Map and evaluate every pair of a benchmark with several methods (`bench merge`: merge the
+    /// output folders of its shards).
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+    Bench(commands::bench::Command),
     /// Draw a mesh to PNG: plain, coloured by a function, or with a texture pulled back through a map.
     Render(commands::render::Args),
 }
@@ -69,7 +71,7 @@ fn main() -> ExitCode {
         Command::Align(a) => commands::align::run(a),
         Command::Match(a) => commands::match_cmd::run(a),
         Command::Eval(a) => commands::eval::run(a),
-        Command::Bench(a) => commands::bench::run(a),
+        Command::Bench(a) => commands::bench::run_command(a),
         Command::Render(a) => commands::render::run(a),
     };
     match result {

@@ -244,7 +244,7 @@ fn match_checks_everything_before_creating_its_folder() {
     ]);
     usage_error(&o, "--zoomout-to: 20 is below -k 50");
     // The dense solve's limit is named at once, not after the bases.
-    fails_with(
+    usage_error(
         &tofu(&["match", s(&a), s(&b), "-k", "200", "-o", s(&out)]),
         "-k: 200 is too large",
     );
@@ -352,7 +352,7 @@ fn bench_writes_all_its_files_or_no_folder() {
         let o = tofu(&args);
         assert_eq!(
             o.status.code(),
-            Some(1),
+            Some(2),
             "{}",
             String::from_utf8_lossy(&o.stderr)
         );

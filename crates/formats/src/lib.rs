@@ -9,6 +9,8 @@
 //! - [`output`]: the outputs of one command, staged beside their destinations and committed all
 //!   together at the end, or none of them; no output may overwrite an input, and special files
 //!   (`/dev/stdout`, FIFOs, symlinks) are written through rather than replaced.
+//! - [`records`]: the per-pair records of a benchmark run, which shards hand to the merge and
+//!   interrupted runs resume from.
 //!
 //! Every reader has a `parse_*` form on bytes (with the name used in messages) and a `read_*` form
 //! on a path. Errors are one line that names the file and, where there is one, the line:
@@ -21,5 +23,6 @@ pub mod diagram;
 mod error;
 pub mod matrix;
 pub mod output;
+pub mod records;
 
 pub use error::FormatError;

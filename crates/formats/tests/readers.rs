@@ -149,3 +149,34 @@ proptest! {
         if let Err(e) = parse_landmark_pairs(&bytes, name(), 5, 5) { one_line(e.to_string()); }
     }
 }
+
+#[test]
+fn records_round_trip_exactly_and_ignore_a_cut_last_line() {
+    use tofu_formats::records::{header, line, parse_records, PairRecord};
+    let r = PairRecord {
+        index: 7,
+        source: "a".into(),
+        target: "b".into(),
+        category: "all".into(),
+        method: "topo:seed=1".into(),
+        mean_error: 0.1 + 0.2,
+        seconds: f64::INFINITY,
+        curve: vec![0.0, 1.0 / 3.0, 1.0],
+    };
+    let mut text = header("{\"x\":1}", Some("1/4")) + &line(&r) + &line(&r);
+    let full = parse_records(text.as_bytes(), name()).unwrap();
+    assert_eq!(full.settings, "{\"x\":1}");
+    assert_eq!(full.shard.as_deref(), Some("1/4"));
+    assert_eq!(full.records, [r.clone(), r.clone()]);
+    text.truncate(text.len() - 5);
+    assert_eq!(parse_records(text.as_bytes(), name()).unwrap().records, [r]);
+    let e = parse_records(b"index,source\n", name())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("line 1") && e.contains("records file"), "{e}");
+    let bad = header("s", None) + "1,a,b,all,init,x,1,\n";
+    let e = parse_records(bad.as_bytes(), name())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("line 5: mean error 'x'"), "{e}");
+}

@@ -10,7 +10,9 @@
 //!    topological refinement [`Topo`] with its [`TopoSettings`]; [`MethodSpec`] describes any of
 //!    them as data (serde), and front ends parse their own syntax into it;
 //! 4. [`evaluate`]: geodesic errors of a map against a ground truth, normalised by
-//!    `sqrt(area)` of the target.
+//!    `sqrt(area)` of the target;
+//! 5. for benchmarks: [`shard`] splits the pairs for independent jobs, [`cache`] keeps prepared
+//!    bases on disk between them.
 //!
 //! **Direction.** A pair maps SOURCE to TARGET. In the functional-map naming shape 1 is the
 //! TARGET and shape 2 the SOURCE: `p2p_21[x]` is the TARGET vertex of SOURCE vertex `x`, and
@@ -18,11 +20,13 @@
 //! `p2p_21`).
 #![deny(missing_docs)]
 
+pub mod cache;
 mod error;
 pub mod evaluate;
 mod initial;
 mod method;
 mod shape;
+pub mod shard;
 mod topo;
 
 pub use error::PipelineError;

@@ -4,6 +4,7 @@
 //! one sparse factorisation, `O(n k)` memory for the vectors); the heat-method geodesics add one
 //! more factorisation; the exact geodesics a set-up linear in the mesh.
 
+use crate::cache::{basis_key, BasisCache};
 use crate::{PipelineError, PipelineOptions};
 use std::time::Instant;
 use tofu_geometry::eigen::{laplace_beltrami_basis, EigenOptions, Eigenbasis};
@@ -39,6 +40,17 @@ impl PreparedShape {
         mesh: TriMesh,
         options: &PipelineOptions,
     ) -> Result<Self, PipelineError> {
+        Self::new_cached(name, mesh, options, None)
+    }
+
+    /// As [`PreparedShape::new`], the basis read from `cache` when it holds this mesh's basis for
+    /// these settings, and stored there otherwise ([`BasisCache`]).
+    pub fn new_cached(
+        name: String,
+        mesh: TriMesh,
+        options: &PipelineOptions,
+        cache: Option<&BasisCache>,
+    ) -> Result<Self, PipelineError> {
         let (n, need) = (mesh.n_vertices(), options.basis_size());
         if need >= n {
             return Err(PipelineError::on(
@@ -52,9 +64,24 @@ impl PreparedShape {
             ));
         }
         let start = Instant::now();
-        let basis = laplace_beltrami_basis(&mesh, need, &EigenOptions::default())
-            .and_then(|b| b.unit_area())
-            .map_err(|e| PipelineError::on(&name, e))?;
+        let eigen = EigenOptions::default();
+        let key = cache.map(|_| basis_key(&mesh, &format!("unit-area k={need} {eigen:?}")));
+        let cached = match (cache, key) {
+            (Some(c), Some(key)) => c.load(key, n, need),
+            _ => None,
+        };
+        let basis = match cached {
+            Some(b) => b,
+            None => {
+                let b = laplace_beltrami_basis(&mesh, need, &eigen)
+                    .and_then(|b| b.unit_area())
+                    .map_err(|e| PipelineError::on(&name, e))?;
+                if let (Some(c), Some(key)) = (cache, key) {
+                    c.store(key, &b)?;
+                }
+                b
+            }
+        };
         let basis_seconds = start.elapsed().as_secs_f64();
         let graph = Graph::from_edges(mesh.n_vertices(), &mesh.edges())
             .map_err(|e| PipelineError::on(&name, e))?;

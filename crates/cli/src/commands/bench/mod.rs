@@ -24,39 +24,67 @@
 //! Means are over pairs of the per-pair mean error (all pairs have the same number of evaluated
 //! points on FAUST); `seconds_per_pair` of a method includes the initial map it starts from.
 
+mod journal;
+pub mod merge;
+mod summary;
+
 use crate::error::CliError;
 use crate::files::Outputs;
-
-/// The files a run writes into its output folder.
-const OUTPUTS: [&str; 5] = [
-    "summary.json",
-    "curves.csv",
-    "pairs.csv",
-    "curves.png",
-    "report.html",
-];
 use crate::matching_args::MatchingArgs;
 use crate::method_spec::method_by_name;
 use clap::Args as ClapArgs;
 use indicatif::{ProgressBar, ProgressStyle};
+use journal::{resumed_rows, Journal, JOURNAL};
 use rayon::prelude::*;
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::time::Instant;
+use summary::{print_summary, put_outputs, Context, Row, OUTPUTS};
 use tofu_fmaps::eval::{cumulative_curve, default_thresholds};
 use tofu_formats::dataset::{check_landmarks, read_landmark_file, read_pairs, read_vts, PairSpec};
+use tofu_formats::records::{header, PairRecord};
+use tofu_pipeline::cache::{fnv1a, BasisCache, FNV_OFFSET};
 use tofu_pipeline::evaluate::batched_errors;
-use tofu_pipeline::{initial_map, Geodesics, Landmarks, Method, PreparedShape};
+use tofu_pipeline::shard::{assign_shards, Shard};
+use tofu_pipeline::{initial_map, Geodesics, Landmarks, Method, PipelineOptions, PreparedShape};
+
+/// `tofu bench` runs a benchmark; `tofu bench merge` merges the outputs of its shards.
+#[derive(ClapArgs)]
+pub struct Command {
+    /// `merge DIR... -o OUT`.
+    #[command(subcommand)]
+    merge: Option<Sub>,
+    /// The benchmark's arguments.
+    #[command(flatten)]
+    run: Args,
+}
+
+/// The subcommands of `tofu bench`.
+#[derive(clap::Subcommand)]
+enum Sub {
+    /// Merge the output folders of the shards of one benchmark (`--shard I/N`) into the output
+    /// of the whole run: the same per-pair errors and means as one unsharded run.
+    Merge(merge::Args),
+}
+
+/// Run the benchmark, or merge shards.
+pub fn run_command(c: Command) -> Result<(), CliError> {
+    match c.merge {
+        Some(Sub::Merge(m)) => merge::run(m),
+        None => run(c.run),
+    }
+}
 
 /// Arguments of `tofu bench`.
 #[derive(ClapArgs)]
 pub struct Args {
     /// Directory of the meshes (NAME.ply, NAME.off or NAME.obj).
-    #[arg(long)]
-    data: PathBuf,
+    #[arg(long, required = true)]
+    data: Option<PathBuf>,
     /// Pairs file: `SOURCE TARGET [CATEGORY]` per line, `#` starts a comment.
-    #[arg(long)]
-    pairs: PathBuf,
+    #[arg(long, required = true)]
+    pairs: Option<PathBuf>,
     /// Ground truth: identity or vts (DIR/corres/NAME.vts, 1-based).
     #[arg(long, default_value = "identity")]
     gt: String,
@@ -91,9 +119,38 @@ pub struct Args {
     /// Use only the first N pairs of the file.
     #[arg(long)]
     limit: Option<usize>,
-    /// Output directory: summary.json, curves.csv, pairs.csv.
-    #[arg(short, long)]
-    output: PathBuf,
+    /// Run only shard I of N (0-based, as SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX): a
+    /// deterministic split of the pairs, balanced by shape; merge the shards' folders with
+    /// `tofu bench merge`.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<Shard>,
+    /// Keep the pairs an interrupted run with the same settings left in OUT (its journal of
+    /// records) and run only the others.
+    #[arg(long)]
+    resume: bool,
+    /// Keep every shape's basis in DIR, keyed by the mesh's content and the settings, and reuse it
+    /// (shards and reruns that share shapes compute each basis once).
+    #[arg(long, value_name = "DIR")]
+    cache: Option<PathBuf>,
+    /// Output directory: summary.json, curves.csv, pairs.csv, records.csv, curves.png,
+    /// report.html.
+    #[arg(short, long, required = true)]
+    output: Option<PathBuf>,
+}
+
+impl Args {
+    /// `--data` (clap requires it unless `merge` is given).
+    fn data(&self) -> &Path {
+        self.data.as_deref().expect("clap requires --data")
+    }
+    /// `--pairs`.
+    fn pairs(&self) -> &Path {
+        self.pairs.as_deref().expect("clap requires --pairs")
+    }
+    /// `-o`.
+    fn output(&self) -> &Path {
+        self.output.as_deref().expect("clap requires --output")
+    }
 }
 
 /// `--landmarks`: a number of ground-truth landmarks, or the tips.
@@ -133,7 +190,10 @@ fn gt_points(args: &Args, shape: &PreparedShape) -> Result<Vec<usize>, CliError>
     match args.gt.as_str() {
         "identity" => Ok((0..shape.mesh.n_vertices()).collect()),
         "vts" => Ok(read_vts(
-            &args.data.join("corres").join(format!("{}.vts", shape.name)),
+            &args
+                .data()
+                .join("corres")
+                .join(format!("{}.vts", shape.name)),
             shape.mesh.n_vertices(),
         )?),
         g => Err(CliError::usage(format!(
@@ -151,7 +211,7 @@ fn first_landmark(args: &Args) -> Result<usize, CliError> {
     }
     match args.gt.as_str() {
         "vts" => {
-            let path = args.data.join("corres").join("sampleID.vts");
+            let path = args.data().join("corres").join("sampleID.vts");
             if !path.exists() {
                 return Err(CliError::new(format!(
                     "{}: not found, so the template vertex {} cannot be placed; give \
@@ -307,6 +367,65 @@ fn run_pair(ctx: &Prepared<'_>, spec: &PairSpec) -> Result<PairResult, CliError>
     Ok(PairResult { errors, seconds })
 }
 
+/// A pair's row of records from its results.
+fn row_of(
+    index: usize,
+    spec: &PairSpec,
+    methods: &[String],
+    r: &PairResult,
+    thresholds: &[f64],
+) -> Row {
+    let records = methods
+        .iter()
+        .enumerate()
+        .map(|(mi, m)| PairRecord {
+            index,
+            source: spec.source.clone(),
+            target: spec.target.clone(),
+            category: spec.category.clone(),
+            method: m.clone(),
+            mean_error: mean(&r.errors[mi]),
+            seconds: r.seconds[mi],
+            curve: cumulative_curve(&r.errors[mi], thresholds),
+        })
+        .collect();
+    Row { records }
+}
+
+/// Everything a run's numbers depend on, as one line of JSON: shards merge, and runs resume, only
+/// when it is equal. Paths are left out (shards on other machines see other paths); the files'
+/// contents are in, by hash.
+fn settings_line(
+    args: &Args,
+    options: &PipelineOptions,
+    methods: &[String],
+    pairs: usize,
+    thresholds: &[f64],
+) -> Result<String, CliError> {
+    let hash = |p: &Path| -> Result<String, CliError> {
+        let bytes = std::fs::read(p).map_err(|e| CliError::new(format!("{}: {e}", p.display())))?;
+        Ok(format!("{:016x}", fnv1a(FNV_OFFSET, &bytes)))
+    };
+    let landmarks = match args.landmarks {
+        LandmarkCount::Auto => "auto".to_string(),
+        LandmarkCount::Count(c) => c.to_string(),
+    };
+    let line = serde_json::json!({
+        "pairs": pairs,
+        "pairs_file": hash(args.pairs())?,
+        "methods": methods,
+        "gt": args.gt,
+        "landmarks": landmarks,
+        "landmark_template": args.landmark_template,
+        "landmark_point": args.landmark_point,
+        "landmark_file": args.landmark_file.as_deref().map(hash).transpose()?,
+        "geodesics": format!("{:?}", args.geodesics).to_lowercase(),
+        "options": format!("{options:?}"),
+        "thresholds": thresholds.len(),
+    });
+    Ok(serde_json::to_string(&line)?)
+}
+
 fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len().max(1) as f64
 }
@@ -350,7 +469,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             args.gt
         )));
     }
-    let mut pairs = read_pairs(&args.pairs)?;
+    let mut pairs = read_pairs(args.pairs())?;
     let landmark_file = match &args.landmark_file {
         Some(p) => Some(read_landmark_file(p)?),
         None => None,
@@ -368,36 +487,84 @@ pub fn run(args: Args) -> Result<(), CliError> {
         pairs.truncate(l);
     }
     let options = args.matching.options()?;
-    let mut names: Vec<String> = pairs
+    if let Some(p) = pairs.iter().find(|p| {
+        [&p.source, &p.target, &p.category]
+            .iter()
+            .any(|n| n.contains(','))
+    }) {
+        return Err(CliError::new(format!(
+            "{}: the pair '{} {} {}' has a comma in a name, which the CSV outputs cannot hold",
+            args.pairs().display(),
+            p.source,
+            p.target,
+            p.category
+        )));
+    }
+    let method_names: Vec<String> = methods.iter().map(|m| m.name().to_string()).collect();
+    let thresholds = default_thresholds();
+    let settings = settings_line(&args, &options, &method_names, pairs.len(), &thresholds)?;
+    // This run's pairs: its shard of the file, without those an interrupted run already did.
+    let in_shard: Vec<usize> = match args.shard {
+        Some(shard) => {
+            let sources: Vec<&str> = pairs.iter().map(|p| p.source.as_str()).collect();
+            let assigned = assign_shards(&sources, shard.count);
+            (0..pairs.len())
+                .filter(|&i| assigned[i] == shard.index)
+                .collect()
+        }
+        None => (0..pairs.len()).collect(),
+    };
+    let journal_path = args.output().join(JOURNAL);
+    let done: Vec<Row> = if args.resume {
+        resumed_rows(&args, &settings, &method_names, &in_shard)?
+    } else {
+        Vec::new()
+    };
+    let done_indices: HashSet<usize> = done.iter().map(Row::index).collect();
+    let todo: Vec<usize> = in_shard
         .iter()
-        .flat_map(|p| [p.source.clone(), p.target.clone()])
+        .copied()
+        .filter(|i| !done_indices.contains(i))
+        .collect();
+    let mut names: Vec<String> = todo
+        .iter()
+        .flat_map(|&i| [pairs[i].source.clone(), pairs[i].target.clone()])
         .collect();
     names.sort();
     names.dedup();
     let paths: Vec<PathBuf> = names
         .iter()
-        .map(|n| mesh_path(&args.data, n))
+        .map(|n| mesh_path(args.data(), n))
         .collect::<Result<_, _>>()?;
     // Every output is declared now and written at the end, all together; the folder (nested
-    // ones too) is created only then.
-    if args.output.exists() && !args.output.is_dir() {
+    // ones too) is created only then, or when the first pair's records are journaled.
+    if args.output().exists() && !args.output().is_dir() {
         return Err(CliError::new(format!(
             "{}: exists and is not a folder (-o names the output folder)",
-            args.output.display()
+            args.output().display()
         )));
     }
     let mut files = Outputs::new();
-    files.input(&args.pairs);
+    files.input(args.pairs());
     if let Some(p) = &args.landmark_file {
         files.input(p);
     }
     for p in &paths {
         files.input(p);
     }
-    files.create_dir(&args.output);
+    files.create_dir(args.output());
     for name in OUTPUTS {
-        files.declare(&args.output.join(name))?;
+        files.declare(&args.output().join(name))?;
     }
+    let cache = match &args.cache {
+        Some(dir) => Some(BasisCache::new(dir)?),
+        None => None,
+    };
+    let journal = Journal::new(
+        journal_path.clone(),
+        header(&settings, args.shard.map(|s| s.to_string()).as_deref()),
+        &done,
+    )?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
@@ -408,8 +575,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
     let bar = ProgressBar::new(names.len() as u64).with_style(style.clone());
     bar.set_message("shapes");
-    let targets: std::collections::HashSet<&str> =
-        pairs.iter().map(|p| p.target.as_str()).collect();
+    let targets: HashSet<&str> = todo.iter().map(|&i| pairs[i].target.as_str()).collect();
     let all_geodesics = methods.iter().any(|m| m.needs_geodesics());
     let prepared: Vec<PreparedShape> = pool.install(|| {
         names
@@ -417,7 +583,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
             .zip(&paths)
             .map(|(name, path)| {
                 let mesh = tofu_geometry::io::read_mesh(path)?;
-                let mut s = PreparedShape::new(name.clone(), mesh, &options)?;
+                let mut s =
+                    PreparedShape::new_cached(name.clone(), mesh, &options, cache.as_ref())?;
                 // Methods with regions need the heat method on every shape; targets carry the
                 // evaluation's distances.
                 if all_geodesics {
@@ -432,7 +599,6 @@ pub fn run(args: Args) -> Result<(), CliError> {
             .collect::<Result<Vec<_>, CliError>>()
     })?;
     bar.finish_and_clear();
-    let basis_seconds: Vec<f64> = prepared.iter().map(|s| s.basis_seconds).collect();
     let shapes: HashMap<String, PreparedShape> =
         prepared.into_iter().map(|s| (s.name.clone(), s)).collect();
     let mut gt = HashMap::new();
@@ -443,7 +609,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         check_landmark_file(p, file, &shapes)?;
     }
 
-    let bar = ProgressBar::new(pairs.len() as u64).with_style(style);
+    let bar = ProgressBar::new(todo.len() as u64).with_style(style);
     bar.set_message("pairs");
     let ctx = Prepared {
         args: &args,
@@ -454,191 +620,63 @@ pub fn run(args: Args) -> Result<(), CliError> {
         options: &options,
         landmark_file,
     };
-    let results: Vec<PairResult> = pool.install(|| {
-        pairs
-            .par_iter()
-            .map(|p| {
-                let r = run_pair(&ctx, p);
+    // Each finished pair is journaled at once, so that a preempted job resumes from it.
+    let new_rows = Mutex::new(Vec::with_capacity(todo.len()));
+    pool.install(|| {
+        todo.par_iter()
+            .map(|&i| {
+                let spec = &pairs[i];
+                let r = run_pair(&ctx, spec)?;
+                let row = row_of(i, spec, &method_names, &r, &thresholds);
+                journal.append(&row)?;
+                new_rows.lock().expect("no worker panicked").push(row);
                 bar.inc(1);
-                r
+                Ok(())
             })
-            .collect::<Result<_, _>>()
+            .collect::<Result<(), CliError>>()
     })?;
     bar.finish_and_clear();
 
-    let thresholds = default_thresholds();
-    let names_m: Vec<&str> = methods.iter().map(|m| m.name()).collect();
-    let mut summary_methods = serde_json::Map::new();
-    let mut curves: Vec<Vec<f64>> = Vec::new();
-    let mut pairs_csv = String::from("source,target,category,method,mean_error,seconds\n");
-    for (mi, name) in names_m.iter().enumerate() {
-        let per_pair: Vec<f64> = results.iter().map(|r| mean(&r.errors[mi])).collect();
-        let mut by_cat: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
-        for (p, e) in pairs.iter().zip(&per_pair) {
-            by_cat.entry(p.category.as_str()).or_default().push(*e);
-        }
-        let secs: Vec<f64> = results.iter().map(|r| r.seconds[mi]).collect();
-        let mut curve = vec![0.0; thresholds.len()];
-        for r in &results {
-            for (c, v) in curve
-                .iter_mut()
-                .zip(cumulative_curve(&r.errors[mi], &thresholds))
-            {
-                *c += v / results.len() as f64;
-            }
-        }
-        curves.push(curve);
-        let cats: serde_json::Map<String, serde_json::Value> = by_cat
-            .iter()
-            .map(|(c, v)| (c.to_string(), serde_json::json!(mean(v))))
-            .collect();
-        summary_methods.insert(
-            name.to_string(),
-            serde_json::json!({
-                "mean_error": mean(&per_pair),
-                "by_category": cats,
-                "seconds_per_pair": mean(&secs),
-            }),
-        );
-        for ((p, e), s) in pairs.iter().zip(&per_pair).zip(&secs) {
-            pairs_csv.push_str(&format!(
-                "{},{},{},{name},{e},{s}\n",
-                p.source, p.target, p.category
-            ));
-        }
-    }
     let seconds = start.elapsed().as_secs_f64();
-    let summary = serde_json::json!({
-        "pairs": pairs.len(),
-        "seconds": seconds,
-        "shapes": names.len(),
-        "basis_seconds_per_shape": mean(&basis_seconds),
-        "geodesics": format!("{:?}", args.geodesics).to_lowercase(),
-        "methods": summary_methods,
-    });
-    let mut curves_csv = format!("threshold,{}\n", names_m.join(","));
-    for (i, t) in thresholds.iter().enumerate() {
-        let row: Vec<String> = curves.iter().map(|c| c[i].to_string()).collect();
-        curves_csv.push_str(&format!("{t},{}\n", row.join(",")));
-    }
-    let out = |name: &str| args.output.join(name);
-    files.put(
-        &out("summary.json"),
-        (serde_json::to_string_pretty(&summary)? + "\n").into_bytes(),
-    )?;
-    files.put(&out("curves.csv"), curves_csv.into_bytes())?;
-    files.put(&out("pairs.csv"), pairs_csv.into_bytes())?;
-    write_pictures(
-        &mut files,
-        &args,
-        &pairs,
-        &names_m,
-        &thresholds,
-        &curves,
-        &summary,
-    )?;
+    drop(journal);
+    let mut rows = done;
+    rows.extend(new_rows.into_inner().expect("no worker panicked"));
+    rows.sort_by_key(Row::index);
+    let basis_seconds: Vec<f64> = ctx.shapes.values().map(|s| s.basis_seconds).collect();
+    let context = Context {
+        methods: &method_names,
+        settings: &settings,
+        shard: args.shard.map(|s| s.to_string()),
+        title: format!("tofu bench: {}", args.pairs().display()),
+        intro: format!(
+            "{} pairs of {}{}, every method from the same initial map; error at a vertex = \
+             geodesic distance to the ground truth / sqrt(area) on the target, averaged over \
+             the ground-truth points of a pair, then over pairs.",
+            rows.len(),
+            args.data().display(),
+            args.shard
+                .map_or(String::new(), |s| format!(" (shard {s})")),
+        ),
+        seconds: Some(seconds),
+        shapes: Some((basis_seconds.len(), mean(&basis_seconds))),
+        geodesics: format!("{:?}", args.geodesics).to_lowercase(),
+    };
+    let summary = put_outputs(&mut files, args.output(), &rows, &context, &thresholds)?;
     files.commit()?;
+    // records.csv now holds every record: the journal has served.
+    let _ = std::fs::remove_file(&journal_path);
     println!(
-        "{} pairs, {} shapes, {:.1} s",
-        pairs.len(),
-        names.len(),
+        "{} pairs ({} run now), {} shapes, {:.1} s",
+        rows.len(),
+        todo.len(),
+        basis_seconds.len(),
         seconds
     );
-    println!("{:<12} {:>10} {:>12}", "method", "mean error", "s / pair");
-    for name in &names_m {
-        let m = &summary["methods"][name];
-        println!(
-            "{:<12} {:>10.4} {:>12.3}",
-            name,
-            m["mean_error"].as_f64().unwrap_or(f64::NAN),
-            m["seconds_per_pair"].as_f64().unwrap_or(f64::NAN)
-        );
-    }
+    print_summary(&summary, &method_names);
     println!(
-        "wrote {}/{{summary.json,curves.csv,pairs.csv,curves.png,report.html}}",
-        args.output.display()
+        "wrote {}/{{{}}}",
+        args.output().display(),
+        OUTPUTS.join(",")
     );
-    Ok(())
-}
-
-/// `OUT/curves.png` (the mean cumulative error curve of every method) and `OUT/report.html` (the
-/// summary table by category, the curves, the command line), self-contained.
-fn write_pictures(
-    files: &mut Outputs,
-    args: &Args,
-    pairs: &[PairSpec],
-    methods: &[&str],
-    thresholds: &[f64],
-    curves: &[Vec<f64>],
-    summary: &serde_json::Value,
-) -> Result<(), CliError> {
-    use tofu_render::plot::{CurveSeries, ErrorCurvePlot};
-    use tofu_render::{Report, Section};
-    let plot = ErrorCurvePlot::new(
-        methods
-            .iter()
-            .zip(curves)
-            .map(|(m, c)| CurveSeries::new(*m, thresholds.to_vec(), c.clone()))
-            .collect(),
-    )
-    .with_title(format!("cumulative geodesic error, {} pairs", pairs.len()));
-    let image = plot.to_image()?;
-    let png = image.to_png()?;
-    files.put(&args.output.join("curves.png"), png)?;
-    let mut categories: Vec<&str> = pairs.iter().map(|p| p.category.as_str()).collect();
-    categories.sort();
-    categories.dedup();
-    let mut header = vec!["method".to_string(), "mean error".to_string()];
-    header.extend(categories.iter().map(|c| c.replace('_', " ")));
-    header.push("s / pair".into());
-    let rows = methods
-        .iter()
-        .map(|m| {
-            let v = &summary["methods"][m];
-            let num = |x: &serde_json::Value| x.as_f64().map_or("-".into(), |e| format!("{e:.4}"));
-            let mut row = vec![m.to_string(), num(&v["mean_error"])];
-            row.extend(categories.iter().map(|c| num(&v["by_category"][c])));
-            row.push(
-                v["seconds_per_pair"]
-                    .as_f64()
-                    .map_or("-".into(), |s| format!("{s:.2}")),
-            );
-            row
-        })
-        .collect();
-    let command: Vec<String> = std::env::args().collect();
-    let report = Report::new(format!("tofu bench: {}", args.pairs.display()))
-        .intro(format!(
-            "{} pairs of {}, every method from the same initial map; error at a vertex = geodesic \
-             distance to the ground truth / sqrt(area) on the target, averaged over the \
-             ground-truth points of a pair, then over pairs.",
-            pairs.len(),
-            args.data.display()
-        ))
-        .section(
-            Section::new(
-                "Mean geodesic error",
-                "By method and category of pair (seconds per pair include the initial map).",
-            )
-            .table(header, rows),
-        )
-        .section(
-            Section::new(
-                "Cumulative error curves",
-                "Fraction of points whose error is below each threshold, mean over pairs.",
-            )
-            .image("cumulative error curves", &image)?,
-        )
-        .section(
-            Section::new("Run", "How this report was made.").key_values([
-                ("command", command.join(" ")),
-                (
-                    "seconds",
-                    format!("{:.1}", summary["seconds"].as_f64().unwrap_or(f64::NAN)),
-                ),
-            ]),
-        )
-        .to_html();
-    files.put(&args.output.join("report.html"), report.into_bytes())?;
     Ok(())
 }
