@@ -223,7 +223,13 @@ fn a_texture_pulled_back_through_the_true_map_of_a_shuffled_copy_looks_the_same(
 
 fn assert_fails(args: &[&str], out: &Path, mention: &str) {
     let o = tofu(args);
-    assert_eq!(o.status.code(), Some(1), "{args:?}: {}", stderr(&o));
+    // 1 for a file that cannot be read or used, 2 for an option's value (a usage error; the
+    // split is checked by `render_exit_codes_tell_options_from_files`).
+    assert!(
+        matches!(o.status.code(), Some(1 | 2)),
+        "{args:?}: {}",
+        stderr(&o)
+    );
     let err = stderr(&o);
     assert!(
         err.starts_with("error: ") && err.trim_end().lines().count() == 1,
@@ -444,4 +450,29 @@ fn eval_plots_the_cumulative_error_curve() {
     let o = tofu(&["eval", s(&m), s(&m), "--map", s(&map), "--plot", s(&p)]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(png(&p).width(), 600);
+}
+
+/// Bad option values are usage errors (exit 2, as clap's refusals); unreadable files exit 1.
+#[test]
+fn render_exit_codes_tell_options_from_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("m.off");
+    tofu_geometry::io::write_off(&m, &tofu_geometry::shapes::icosphere(1)).unwrap();
+    let out = dir.path().join("r.png");
+    for (args, code) in [
+        (vec!["--width", "0"], 2),
+        (vec!["--view", "sideways"], 2),
+        (vec!["--range=1,nan"], 2),
+        (vec!["--function", "missing.txt"], 1),
+    ] {
+        let mut full = vec!["render", s(&m), "-o", s(&out)];
+        full.extend(args.iter());
+        let o = tofu(&full);
+        assert_eq!(o.status.code(), Some(code), "{full:?}: {}", stderr(&o));
+    }
+    let o = tofu(&["render", s(&m), "-o", s(&dir.path().join("r.jpg"))]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let o = tofu(&["render", s(&dir.path().join("none.off")), "-o", s(&out)]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(!out.exists());
 }

@@ -100,7 +100,7 @@ impl Case {
         tofu_in(self.dir.path(), args)
     }
 
-    /// `tofu render m.off ARGS` must fail: exit 1, one `error:` line containing every one of
+    /// `tofu render m.off ARGS` must fail: exit 1 or 2, one `error:` line containing every one of
     /// `mentions`, and no new file in the folder (inputs unchanged).
     fn fails(&self, args: &[&str], mentions: &[&str]) {
         let before: Vec<(String, Vec<u8>)> = listing(self.dir.path())
@@ -114,7 +114,8 @@ impl Case {
         full.extend_from_slice(args);
         let o = self.run(&full);
         let err = stderr(&o);
-        assert_eq!(o.status.code(), Some(1), "{full:?}: {err}");
+        // 2 for an option's value, 1 for a file (render_cli.rs checks the split).
+        assert!(matches!(o.status.code(), Some(1 | 2)), "{full:?}: {err}");
         assert!(
             err.starts_with("error: ") && err.trim_end().lines().count() == 1,
             "{full:?}: not one error line: {err}"

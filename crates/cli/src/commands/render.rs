@@ -104,10 +104,9 @@ pub fn render_err(e: RenderError) -> CliError {
 }
 
 /// An option of `tofu render` whose value is out of its domain; the message names the option and
-/// the limit. Exit code 1, as for the rest of this command's errors (the end-to-end tests of
-/// `tofu render` expect 1; `CliError::usage` would make it 2).
+/// the limit. A usage error (exit code 2), as in every command.
 fn option_err(message: String) -> CliError {
-    CliError::new(message)
+    CliError::usage(message)
 }
 
 /// Check that `path` names a `.png`, before any work is done (the figures of `simplify --render`
