@@ -27,6 +27,14 @@ impl CliError {
         }
     }
 
+    /// The same error with `prefix: ` before its message (a usage error stays one).
+    pub fn within(self, prefix: &str) -> Self {
+        CliError {
+            message: format!("{prefix}: {}", self.message),
+            usage: self.usage,
+        }
+    }
+
     /// The process exit code: 2 for usage errors, 1 otherwise.
     pub fn exit_code(&self) -> u8 {
         if self.usage {

@@ -362,3 +362,38 @@ fn bench_writes_all_its_files_or_no_folder() {
         );
     }
 }
+
+#[test]
+fn bench_refuses_more_landmarks_than_ground_truth_points() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("data");
+    std::fs::create_dir(&data).unwrap();
+    mesh(&data, "s1.off", 2);
+    let pairs = dir.path().join("pairs.txt");
+    std::fs::write(&pairs, "s1 s1\n").unwrap();
+    let out = dir.path().join("out");
+    let o = tofu(&[
+        "bench",
+        "--data",
+        s(&data),
+        "--pairs",
+        s(&pairs),
+        "--landmark-template",
+        "3",
+        "--landmarks",
+        "100000",
+        "-k",
+        "8",
+        "--zoomout-to",
+        "16",
+        "--descriptor-k",
+        "16",
+        "-o",
+        s(&out),
+    ]);
+    usage_error(
+        &o,
+        "--landmarks 100000: more than the 162 ground-truth points of s1",
+    );
+    assert!(!out.exists());
+}

@@ -44,6 +44,7 @@ use summary::{print_summary, put_outputs, Context, Row, OUTPUTS};
 use tofu_fmaps::eval::{cumulative_curve, default_thresholds};
 use tofu_formats::dataset::{check_landmarks, read_landmark_file, read_pairs, read_vts, PairSpec};
 use tofu_formats::records::{header, PairRecord};
+use tofu_geometry::descriptors::MAX_SIGNATURE_VALUES;
 use tofu_pipeline::cache::{fnv1a, BasisCache, FNV_OFFSET};
 use tofu_pipeline::evaluate::batched_errors;
 use tofu_pipeline::shard::{assign_shards, Shard};
@@ -274,6 +275,23 @@ fn landmark_indices(
             ),
         }));
     }
+    if count > points.len() {
+        return Err(CliError::usage(format!(
+            "--landmarks {count}: more than the {} ground-truth points of {}",
+            points.len(),
+            source.name
+        )));
+    }
+    // Each landmark adds a block of wave-kernel-map columns on every vertex.
+    let columns = (count + 1).saturating_mul(ctx_columns(args)?);
+    let values = columns.saturating_mul(source.mesh.n_vertices());
+    if values > MAX_SIGNATURE_VALUES {
+        return Err(CliError::usage(format!(
+            "--landmarks {count}: the descriptors of {} would hold {values} values, more than \
+             {MAX_SIGNATURE_VALUES}",
+            source.name
+        )));
+    }
     let x = source.mesh.vertices();
     let mut chosen = vec![first];
     let d2 = |a: usize, b: usize| {
@@ -340,7 +358,8 @@ fn run_pair(ctx: &Prepared<'_>, spec: &PairSpec) -> Result<PairResult, CliError>
     let (l_target, l_source) = match landmark_file {
         Some(file) => (file[&spec.target].clone(), file[&spec.source].clone()),
         None => {
-            let lm = landmark_indices(args, first, source, ps).map_err(|e| context(&e))?;
+            let lm = landmark_indices(args, first, source, ps)
+                .map_err(|e| e.within(&format!("pair {} -> {}", spec.source, spec.target)))?;
             (
                 lm.iter().map(|&i| pt[i]).collect(),
                 lm.iter().map(|&i| ps[i]).collect(),
@@ -365,6 +384,11 @@ fn run_pair(ctx: &Prepared<'_>, spec: &PairSpec) -> Result<PairResult, CliError>
     let maps: Vec<&[usize]> = maps.iter().map(Vec::as_slice).collect();
     let errors = batched_errors(target, args.geodesics, ps, pt, &maps).map_err(|e| context(&e))?;
     Ok(PairResult { errors, seconds })
+}
+
+/// Columns of one descriptor block (the WKS kept) under the run's matching options.
+fn ctx_columns(args: &Args) -> Result<usize, CliError> {
+    Ok(args.matching.options()?.descriptors.columns_per_block())
 }
 
 /// A pair's row of records from its results.
