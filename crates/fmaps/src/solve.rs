@@ -26,10 +26,8 @@
 //! The terms compare the two shapes' spectra and descriptor coefficients directly, and the
 //! point-map conversions treat `C` as near-orthonormal, so bases of shapes of different areas
 //! should first be scaled to unit area ([`Eigenbasis::unit_area`], pyFM's
-//! `TriMesh(area_normalize=True)`), as the `tofu` pipeline does. On FAUST, whose people differ in
-//! area by up to 25%, this is what separated tofu's maps from pyFM's: on raw bases three pairs of
-//! `pairs_100.txt` (055 -> 091, 058 -> 095, 067 -> 028) have initial errors of 0.12-0.16 instead of
-//! 0.03-0.07, with pyFM and tofu alike.
+//! `TriMesh(area_normalize=True)`), as the `tofu` pipeline does (the FAUST pairs that fail on raw
+//! bases are in `docs/experiments/2026-12-18-from-rustdoc.md`).
 //!
 //! # Weights
 //! The effective weights are `a = w_desc / (W tau_desc)`, `b = w_lap / (W tau_lap)`,
@@ -52,18 +50,8 @@
 //! `C[:, 0] = mean_A1(phi1_0) Phi2^T A2 1`, i.e. `(+-sqrt(area2 / area1), 0, ..., 0)` for exact
 //! constant eigenvectors), and `E` is minimised over the other `k2 (k1 - 1)` entries. This is what
 //! pyFM 1.3's `FunctionalMapping.fit` does (its starting point sets that column and its gradient
-//! zeroes it). It matters although the free solve's first column stays within a few percent of
-//! the fixed one (e.g. `(1.002, -0.016, 0.005, ...)` against `(0.966, 0, 0, ...)`): the other
-//! columns then compensate for it, and the maps differ by up to a factor 2 in error. Measured on FAUST (`pairs_100.txt`, k = 50,
-//! weights 1/10/1, 20 WKS + 20 wave-kernel-map columns of vertex 4661, geodesic error of the
-//! point-to-point map): on pyFM's own eigenbases and descriptors (`k_descr = 128`, first 4 pairs)
-//! the exact free solve has mean error 0.130, the exact solve with the fixed column 0.101 and pyFM's
-//! early-stopped L-BFGS-B (`factr = 1e7`, fixed column) 0.1005; with `k_descr = 50` the free and
-//! fixed solves on pyFM's data reproduce tofu's per-pair errors of the two solves to 1e-3. `tofu bench
-//! --limit 10 --methods init` (50 descriptor eigenpairs) goes from 0.125 (free) to 0.105 (fixed).
-//! Early stopping is not what makes pyFM better (run to convergence it changes the 4-pair mean by
-//! 0.0006; with 50 descriptor eigenpairs stopping early is worse on 5 of 8 pairs, mean 0.107
-//! against 0.099 converged); the constraint is.
+//! zeroes it). Fixing it is the default because on FAUST it lowers the maps' errors, by more than
+//! pyFM's early stopping does; see `docs/experiments/2026-12-18-from-rustdoc.md`.
 //!
 //! # Solve
 //! `E` is a linear least-squares problem in `v = vec(C)` (column-major, `C_ij` at `i + k2 j`):
@@ -81,7 +69,7 @@
 //! `N` (SPD when `a > 0` and `F1` has full row rank, or `b > 0` and the spectra differ) is factored
 //! by dense Cholesky (faer); with the fixed column, the trailing block of `N` (the unknowns
 //! `v[k2..]`) is factored and solved with right-hand side `r[k2..] - N[k2.., ..k2] C[:, 0]`. Cost: `2 d n k^2` flops for the operators, `2 d k1^2 k2^2` for `K`,
-//! `(k1 k2)^3 / 3` for the factorisation (0.2 s at `k = 50`); memory `2 (k1 k2)^2` numbers (100 MB at
+//! `(k1 k2)^3 / 3` for the factorisation; memory `2 (k1 k2)^2` numbers (100 MB at
 //! `k = 50`). Problems with more than [`MAX_UNKNOWNS`] unknowns are refused (`k = 100` would need
 //! 1.6 GB and 3e11 flops); solve at `k <= 60` and refine with ZoomOut instead.
 

@@ -29,10 +29,8 @@
 //! # Cost
 //! Dense: `2 n m (k + 1)` flops in the products (`n` points, `m` queries) plus `O(n m)` comparisons
 //! (vectorised column minima) and `O(c m k)` for the `c` candidates per query; memory `O((n + m) k)`
-//! plus one `POINT_TILE x QUERY_TILE` buffer per thread. Measured on FAUST (6890 x 6890, `k = 50`,
-//! 2 cores, AVX-512 at 2.6 GHz, i.e. a peak of about 166 GFLOP/s, shared with other jobs): 0.07-0.17
-//! s, 28-71 GFLOP/s of products (17-43% of peak) depending on the load. Pruned: see
-//! [`nearest_rows_pruned`].
+//! plus one `POINT_TILE x QUERY_TILE` buffer per thread. Pruned: see [`nearest_rows_pruned`].
+//! Timings of both on FAUST are in `docs/experiments/2026-12-18-from-rustdoc.md`.
 //!
 //! # Why hand-written
 //! kd-trees (kiddo, sklearn's, scipy's cKDTree) degrade to near brute force for `k >= 30` and are
@@ -46,9 +44,6 @@
 //! the distances of queries to all centres are replaced by those of query groups (ZoomOut and ICP
 //! use it, with both groupings made once per refinement); [`nearest_rows_clustered_rows`] is the
 //! same on row-major inputs without copies. All return exactly [`nearest_rows_brute`]'s indices.
-//! Measured (`bench/fmaps.py`, FAUST pair, 6890 x 6890, `k` = 50..100): ZoomOut 50 -> 100, i.e.
-//! 51 searches, in 0.71-1.51 s on 2 cores depending on the host, about two thirds of it in the
-//! searches (200k x 200k points: `examples/bench_nearest_large.rs`).
 
 mod clusters;
 mod pruned;
@@ -175,10 +170,9 @@ pub fn squared_distance(a: &[f64], b: &[f64]) -> f64 {
 /// store and a load of eight values: without it LLVM vectorises the loops that fill the lanes with
 /// 128-bit registers, to match this sum's pairing (packed arithmetic in the AVX2 build of the
 /// dual search's tile: 25 256-bit and 245 128-bit operations; AVX-512 build: 25 512-bit); with it
-/// 97 256-bit and 112 128-bit (61 512-bit). Same value either way; on an AVX2 host the search was
-/// not measurably faster (single-thread ZoomOut 50 -> 100, best of 15 runs: 1.833 s against
-/// 1.775 s without it, on a slow afternoon of the host), so the barrier buys only what the module
-/// doc promises: full-width inner loops.
+/// 97 256-bit and 112 128-bit (61 512-bit). Same value either way, and no measurable speed-up
+/// (`docs/experiments/2026-12-18-from-rustdoc.md`): the barrier buys only what the module doc
+/// promises, full-width inner loops.
 #[inline(always)]
 fn combine(l: &[f64; LANES]) -> f64 {
     let l = std::hint::black_box(*l);
