@@ -27,8 +27,8 @@
 //!
 //! A closed genus-0 mesh has `2V - 4` faces. The mean edge length is about 0.033 (`Low`), 0.017
 //! (`Medium`), 0.008 (`High`); the smallest triangle angle is above 19 degrees at every
-//! resolution (measured in `tests/body.rs`). Building costs `O(V log V)` (about 20 ms at
-//! `Medium`); posing costs `O(V)` (10 bones per vertex).
+//! resolution (measured in `tests/body.rs`). Building costs `O(V log V)`; posing costs `O(V)` (10
+//! bones per vertex).
 //!
 //! Hand-written rather than taken from a crate: no maintained Rust crate does Catmull-Clark
 //! subdivision with limit positions while carrying per-vertex data and a symmetry map, nor
@@ -398,8 +398,7 @@ pub struct BodyPair {
 
 /// Build a pair of posed bodies with ground truth (see [`BodyPair`] for the conventions).
 /// Deterministic from `options`. Cost: two or three [`Body::new`] and two [`Body::posed`]
-/// (`O(V log V)`, about 30 ms at `Medium`), plus `O(n1 n2)` nearest-vertex queries when
-/// remeshed (about 0.1 s at `Medium` on 2 cores).
+/// (`O(V log V)`), plus `O(n1 n2)` nearest-vertex queries when remeshed.
 ///
 /// # Errors
 /// [`GeometryError::InvalidArgument`] for a bad physique factor or pose angle (see

@@ -51,8 +51,8 @@
 //! sequentially and summed in chunk order.
 //!
 //! # Why hand-written
-//! faer 0.24's `partial_self_adjoint_eigen` (matrix-free Krylov-Schur) took 2.4 s for 100 pairs of a
-//! 7k-vertex mesh over the same Cholesky, of which 0.15 s in the solves; it is single-vector (so
+//! faer 0.24's `partial_self_adjoint_eigen` (matrix-free Krylov-Schur) was slower over the same
+//! Cholesky (timings in `docs/experiments/2026-12-18-from-rustdoc.md`); it is single-vector (so
 //! blind to exact multiplicities) and its thread-dependent parallel kernels make the output depend on
 //! the thread count. No maintained Rust crate offers a shift-invert generalized sparse eigensolver
 //! (ARPACK bindings need Fortran). The method here is the textbook one ARPACK / scipy `eigsh`
@@ -229,8 +229,7 @@ impl Eigenbasis {
 
 /// The first `k` Laplace-Beltrami eigenpairs of `mesh`: builds [`cotangent_stiffness`] and
 /// [`lumped_mass`] (`options.mass`) and calls [`smallest_generalized_eigenpairs`]. Cost: the
-/// factorisation plus several hundred sparse solves (block Lanczos); measured 0.6-0.9 s for
-/// `k = 100` on a 6890-vertex FAUST mesh on a busy 2-core machine (`bench/eigen.py`).
+/// factorisation plus several hundred sparse solves (block Lanczos).
 ///
 /// # Errors
 /// [`GeometryError::InvalidMesh`] if a vertex has zero mass (it is in no non-degenerate face: the

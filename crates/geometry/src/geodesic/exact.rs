@@ -75,9 +75,9 @@
 //!   of the distances still to be found: stopping early with a certificate is not natural there.
 //! * ICH windows are independent of each other; every pruning rule is a local comparison against
 //!   a real path, which is easy to make robust; and the window queue is ordered by a lower bound,
-//!   which is exactly what early termination needs. With the exact trimming rules above (vertex
-//!   trimming and one-sided pairwise trimming take a full solve on FAUST from 296k to 164k windows)
-//!   and the angle restriction of pseudo-sources it is several times faster than libigl's MMP.
+//!   which is exactly what early termination needs. The exact trimming rules above and the angle
+//!   restriction of pseudo-sources cut the windows a solve creates (figures, and timings against
+//!   libigl's MMP, in `docs/experiments/2026-12-18-from-rustdoc.md`).
 //!
 //! No Rust crate implements exact polyhedral geodesics (with or without early termination): the
 //! crates found compute edge-graph Dijkstra or fast-marching approximations. Hence this module.
@@ -116,17 +116,12 @@
 //!   error; inconsistent orientation is accepted (each unfolding is computed per edge pair).
 //! * Every vertex outside the source's connected component (or in no face) is at `+inf`.
 //!
-//! # Cost (FAUST `tr_reg_000`, 6890 vertices, this project's 2-core machine, `bench/geodesic_exact.py`)
-//! | query | ours | libigl `exact_geodesic` (from Python) |
-//! |---|---|---|
-//! | [`ExactGeodesics::new`] | 10 ms | 0.12 s inside every call |
-//! | [`ExactGeodesics::distance_from`] (one full solve, 164k windows) | 34 ms | 0.56 s (0.44 s without the per-call part) |
-//! | [`ExactGeodesics::distances_between`], 6890 pairs 1 to 4 rings apart | 0.3 s (45 us per pair, 3.4k windows) | 0.125 s per pair |
-//! | the same with 5% of the pairs sent far away | 7 s | - |
-//!
-//! Medians on a shared machine (load 2 to 5 on its 2 cores: full solves took 32 to 50 ms from run
-//! to run, and the pairs gained nothing from a second thread). A far pair costs about a full solve,
-//! so the 5% far pairs (345 of them) dominate the second batch. Memory: a workspace of `O(n + m)`
+//! # Cost
+//! [`ExactGeodesics::new`] is `O(m log m)`; a full solve ([`ExactGeodesics::distance_from`]) is
+//! `O(W)` for the `W` windows it creates; an early-terminated query costs the geodesic ball
+//! reaching its farthest target, so a pair a few rings apart is cheap and a far pair costs about a
+//! full solve (timings on FAUST against libigl's `exact_geodesic`:
+//! `docs/experiments/2026-12-18-from-rustdoc.md`). Memory: a workspace of `O(n + m)`
 //! per concurrent query (about 5 MB for FAUST), pooled across queries.
 //!
 //! Determinism: every query runs sequentially on a fully reset workspace, so results do not
@@ -790,8 +785,7 @@ impl ExactGeodesics {
     }
 
     /// Exact geodesic distances from `source` to every vertex (length `n`, 0 at the source, `+inf`
-    /// outside its connected component). Cost: the full propagation, `O(W)` for `W` windows
-    /// (164k windows, 34 ms on a 6890-vertex FAUST mesh).
+    /// outside its connected component). Cost: the full propagation, `O(W)` for `W` windows.
     ///
     /// # Errors
     /// [`GeometryError::InvalidArgument`] if `source >= n`.
@@ -852,8 +846,8 @@ impl ExactGeodesics {
     /// sources (rayon). The sources are the side with fewer distinct vertices (the first on a
     /// tie); the exact distance is symmetric, so the side changes only rounding. The output does
     /// not depend on the number of threads. Cost: one early-terminated query per distinct source,
-    /// i.e. the area of the ball reaching its farthest target; for a map whose predictions are a
-    /// few rings from the truth, about 45 us per pair on FAUST.
+    /// i.e. the area of the ball reaching its farthest target (small for a map whose predictions
+    /// are a few rings from the truth).
     ///
     /// # Errors
     /// [`GeometryError::InvalidArgument`] naming the first pair with a vertex `>= n`.

@@ -241,7 +241,7 @@ impl HeatGeodesics {
 
     /// Heat-method distances from `source` to every vertex (length `n`, `>= 0`, 0 at `source`,
     /// `+inf` in other connected components). Cost: two pairs of sparse triangular solves and two
-    /// `O(m)` passes (about 1 ms at 7k vertices).
+    /// `O(m)` passes.
     ///
     /// # Errors
     /// [`GeometryError::InvalidArgument`] if `source >= n`.

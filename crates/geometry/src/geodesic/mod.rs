@@ -4,17 +4,17 @@
 //!
 //! | item | computes | cost |
 //! |---|---|---|
-//! | [`HeatGeodesics::new`] | two sparse Cholesky factorisations, once per mesh | 20 ms at 6890 vertices |
-//! | [`HeatGeodesics::distance_from`] | `n` distances from one vertex | two pairs of triangular solves + `O(m)`: 0.6 ms |
-//! | [`HeatGeodesics::distances_from`] | one field per source, in parallel | blocks of 8 sources: 0.4 ms per source per core |
+//! | [`HeatGeodesics::new`] | two sparse Cholesky factorisations, once per mesh | `O(m log m)` assembly + the factorisations |
+//! | [`HeatGeodesics::distance_from`] | `n` distances from one vertex | two pairs of triangular solves + `O(m)` |
+//! | [`HeatGeodesics::distances_from`] | one field per source, in parallel | as `distance_from` per source, in blocks of 8 sources |
 //! | [`HeatGeodesics::distances_between`] | `d(a_k, b_k)` for many pairs, each needed source once | as above per distinct source |
 //! | [`geodesic_distances`] | one-shot `distance_from` | factorisation + one source |
 //! | [`farthest_point_sampling`] | `k` well-spread vertices | `k` sources |
 //! | [`voronoi_regions`] | nearest seed of every vertex | one source per seed |
-//! | [`ExactGeodesics::new`] | halfedges, face layouts, vertex fans and angle sums, once per mesh | 10 ms at 6890 vertices |
-//! | [`ExactGeodesics::distance_from`] | `n` exact polyhedral distances from one vertex | window propagation: 34 ms |
+//! | [`ExactGeodesics::new`] | halfedges, face layouts, vertex fans and angle sums, once per mesh | `O(m log m)` |
+//! | [`ExactGeodesics::distance_from`] | `n` exact polyhedral distances from one vertex | window propagation, `O(W)` for `W` windows |
 //! | [`ExactGeodesics::distances_to`] | exact distances to a few targets, stopping when they are final | the geodesic ball reaching the farthest target |
-//! | [`ExactGeodesics::distances_between`] | exact `d(a_k, b_k)`, one early-terminated query per distinct source, in parallel | 45 us per pair a few rings apart |
+//! | [`ExactGeodesics::distances_between`] | exact `d(a_k, b_k)`, one early-terminated query per distinct source, in parallel | the geodesic ball of each source's farthest target |
 //! | [`exact_geodesic_distances`] | one-shot exact `distance_from` | setup + one source |
 //!
 //! The style is geometry-central's: a solver struct caching its factorisations next to a one-shot
@@ -25,8 +25,8 @@
 //! The formulas, the handling of the singular Poisson matrix and the measured accuracy are in
 //! [`heat`]; the exact algorithm (improved Chen-Han with exact pruning rules and a bucket
 //! queue), its robustness rules and why it was chosen over MMP and VTP are in [`exact`]. Units:
-//! distances are in the units of the vertex coordinates. Timings: FAUST `tr_reg_000` (6890
-//! vertices), this project's 2-core machine, `bench/geodesic.py` and `bench/geodesic_exact.py`.
+//! distances are in the units of the vertex coordinates. Timings on a FAUST mesh are in
+//! `docs/experiments/2026-12-18-from-rustdoc.md`.
 
 pub mod exact;
 pub mod heat;

@@ -18,8 +18,8 @@
 //! could possibly hold.
 //!
 //! The parsers are hand-written rather than taken from `ply-rs` / `tobj`: `ply-rs` builds a
-//! string-keyed map per element (an allocation per vertex, far from the ~1 ms this crate reads a
-//! 262 KB FAUST file in) and its errors carry no byte offset; `tobj`'s errors carry no line number.
+//! string-keyed map per element (an allocation per vertex) and its errors carry no byte offset;
+//! `tobj`'s errors carry no line number.
 //! Each format is small, and the readers here are tested against a corpus of malformed files and
 //! random mutations of valid ones (`tests/malformed_corpus.rs`) and fuzzed (`fuzz/`).
 
