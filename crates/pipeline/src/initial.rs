@@ -12,8 +12,8 @@ use tofu_fmaps::solve::{fmap_12_from_shapes, Descriptors, SolveOptions};
 use tofu_topo::tips::{match_tips, TipOptions, TipShape};
 
 /// The pipeline's orientation weight (the solve's `w_orient`; the library's default is 0, which
-/// needs no meshes): chosen on the 40 FAUST validation pairs of `bench/pairs/`, where it lowered
-/// the initial maps' mean error from 0.0443 to 0.0316 with one landmark.
+/// needs no meshes): chosen on the 40 FAUST validation pairs of `bench/pairs/`; see
+/// `docs/experiments/2026-12-18-from-rustdoc.md`.
 pub const DEFAULT_W_ORIENT: f64 = 0.3;
 
 /// Settings of the pipeline.

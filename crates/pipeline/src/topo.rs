@@ -51,9 +51,9 @@ pub enum Pick {
     Off,
     /// The map that preserves the landmarks' wave kernel maps better.
     Residual,
-    /// The map without the energy when the refined one moved more than [`CLASS_FRACTION`] of the
-    /// vertices of shape 2 farther than [`CLASS_DISTANCE`] `sqrt(area_1)` (in space) from it: a
-    /// change of symmetry class (a mirror flip), which the energy cannot tell from a repair.
+    /// The map without the energy when the refined one moved more than 30% (`CLASS_FRACTION`) of
+    /// the vertices of shape 2 farther than `0.1 sqrt(area_1)` (`CLASS_DISTANCE`, in space) from
+    /// it: a change of symmetry class (a mirror flip), which the energy cannot tell from a repair.
     Class,
     /// [`Pick::Class`]'s test decides *whether* the two maps disagree on the symmetry class, and
     /// [`Pick::Residual`]'s landmark test *which* class is right: the refined map is kept unless it
@@ -67,9 +67,9 @@ pub enum Pick {
     /// that preserves the orientation of the surface is kept, which no symmetric descriptor and
     /// no continuity energy can tell.
     Orient,
-    /// The map with the lower continuity energy on a fixed draw of [`JUDGE_REGIONS`] farthest-point
-    /// regions on each shape ([`tofu_topo::refine::RefinePair::continuity_of`], the same for every
-    /// seed): the paper's energy as a judge instead of an objective. It sees maps that send part of
+    /// The map with the lower continuity energy on a fixed draw of 20 (`JUDGE_REGIONS`)
+    /// farthest-point regions on each shape ([`tofu_topo::refine::RefinePair::continuity_of`], the
+    /// same for every seed): the paper's energy as a judge instead of an objective. It sees maps that send part of
     /// a region elsewhere (a limb to the mirror limb while the body stays direct), not global
     /// mirror images.
     Energy,
