@@ -288,12 +288,9 @@ impl DataTerm {
 /// projects its *starting* map (the `proj` step, one more conversion) and keeps that instead of
 /// the optimised-and-projected map when the latter's descriptor residual
 /// `||C A - B||_F^2` ([`DataTerm`]; its weight is ignored) exceeds `(1 + tolerance)` times the
-/// former's. The hope is that landmark descriptors see the flip. Measured on the first 20 FAUST
-/// pairs of `pairs_100.txt` (descriptor init, 5 rounds of 5 regions, tolerance 0) it does not
-/// work: it falls back in 59 of 100 rounds of `topo` and 86 of `both + laplacian 10`, and
-/// `topo` still flips the pair 004 -> 058 (mean error 0.0950 against 0.0951 unguarded), so flips
-/// build up over rounds that each look harmless to the residual. Kept as an option for
-/// experiments; not a default.
+/// former's. It did not prevent flips on the FAUST pairs it was tried on
+/// (`docs/experiments/2026-12-18-from-rustdoc.md`): kept as an option for experiments; not a
+/// default.
 #[derive(Debug, Clone)]
 pub struct Guard {
     /// The reduced descriptors `A`, `B` of the residual (the weight is not used).

@@ -22,7 +22,7 @@
 //! cells partition the vertices.
 //!
 //! # Cost
-//! One heat-method distance field per seed (about 0.6 ms at 6890 vertices, in parallel), a
+//! One heat-method distance field per seed (in parallel), a
 //! breadth-first search `O(n + edges)`, and `2 n k` flops for the coefficients.
 
 use crate::TopoError;

@@ -32,13 +32,11 @@
 //!    cheaper assignment). The solve should include the orientation term (`w_orient > 0`): without
 //!    it the scores of the candidates are small and unreliable.
 //!
-//! On the 40 FAUST validation pairs (`bench/pairs/faust_validation_20.txt` and `_b20.txt`, the
-//! 6890-vertex registrations, 5 tips each; `w_orient = 0.3`, bandwidth factors 8 and 10) the judge
-//! chose, on every pair, the candidate whose initial map is nearest the ground truth; the score of
-//! the point map instead of the functional map chose a worse candidate on 1 to 3 pairs in 20.
+//! The judge scores the functional map rather than the point map, a choice made on the 40 FAUST
+//! validation pairs of `bench/pairs/`; see `docs/experiments/2026-12-18-from-rustdoc.md`.
 //!
-//! Cost: two persistence diagrams (milliseconds), `p!` assignment costs, and one solve plus one
-//! conversion per candidate (about 0.3-1 s each at `k = 50` with five tips), candidates in parallel.
+//! Cost: two persistence diagrams, `p!` assignment costs, and one solve plus one conversion per
+//! candidate, candidates in parallel.
 //!
 //! Written here rather than taken from a library: no library finds landmarks this way.
 
