@@ -1,5 +1,5 @@
-//! Inputs the fuzz targets in `fuzz/formats` found (the comment of each case names the target),
-//! with their neighbours in the same messages, so `cargo test` keeps them fixed without the
+//! Inputs the fuzz targets in `fuzz/formats` found (a case's comment names the target that found
+//! it), with their neighbours in the same messages, so `cargo test` keeps them fixed without the
 //! fuzzer: every error is one line that shows the offending token escaped and cut to 40
 //! characters, and no reader allocates from a size the file declares but does not hold.
 use std::alloc::{GlobalAlloc, Layout, System};
