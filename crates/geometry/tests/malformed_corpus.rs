@@ -721,3 +721,16 @@ proptest! {
         let _ = read_ply(&bytes, Path::new("r.ply"));
     }
 }
+
+/// A control character in a bad token is escaped in the message, which stays one line (found by
+/// the fuzz target read_off: `\u{5}0` and a carriage return came back raw).
+#[test]
+fn control_characters_in_tokens_are_escaped() {
+    for bytes in [&b"OFF\n3 1 \x050\n"[..], b"OFF\n3 1 0\r\n0 0 x\r\n"] {
+        let e = tofu_geometry::io::read_off(bytes, std::path::Path::new("c.off"))
+            .unwrap_err()
+            .to_string();
+        assert!(!e.chars().any(|c| c.is_control()), "{e:?}");
+        assert!(e.starts_with("c.off: line "), "{e}");
+    }
+}

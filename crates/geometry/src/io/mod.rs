@@ -138,15 +138,23 @@ pub(crate) fn parse_f64(token: &[u8]) -> Option<f64> {
     std::str::from_utf8(token).ok()?.parse().ok()
 }
 
-/// A token for an error message: lossy UTF-8, at most 40 characters.
+/// A token for an error message: lossy UTF-8, at most 40 characters, control characters escaped.
 pub(crate) fn show(token: &[u8]) -> String {
-    let s = String::from_utf8_lossy(token);
-    if s.chars().count() > 40 {
-        let cut: String = s.chars().take(40).collect();
-        format!("{cut}...")
-    } else {
-        s.into_owned()
+    // At most 40 characters, control characters (a carriage return, NUL, escape, a line
+    // separator) escaped, so that the message stays one readable line.
+    let mut out = String::new();
+    for (i, c) in String::from_utf8_lossy(token).chars().enumerate() {
+        if i == 40 {
+            out.push_str("...");
+            break;
+        }
+        if c.is_control() || c == '\u{2028}' || c == '\u{2029}' {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
     }
+    out
 }
 
 /// Split a line into ASCII-whitespace-separated tokens.
