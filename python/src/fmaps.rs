@@ -29,8 +29,7 @@ use tofu_geometry::eigen::{laplace_beltrami_basis, EigenOptions};
 use tofu_geometry::geodesic::HeatGeodesics;
 use tofu_persistence::Graph;
 use tofu_pipeline::{
-    Energy, MethodSpec, PairInput, Pick, PipelineError, PipelineOptions, PointConversion,
-    PreparedShape, RegionCarrier, Sampling, TopoSettings,
+    MethodSpec, PairInput, Pick, PipelineError, PipelineOptions, PreparedShape, TopoSettings,
 };
 
 /// The pipeline's defaults (`tofu match`'s).
@@ -482,107 +481,31 @@ pub fn map_size(obj: &Bound<'_, PyAny>) -> PyResult<(usize, usize)> {
 /// The topological refinement's settings from `method` (`topo`, `proj`, `topo+zoomout`,
 /// `proj+zoomout`) and keyword arguments named as `tofu match --refine topo:KEY=VALUE`.
 pub fn topo_settings(method: &str, settings: Option<&Bound<'_, PyDict>>) -> PyResult<TopoSettings> {
-    let (optimize, then_zoomout) = match method {
-        "topo" => (true, false),
-        "proj" => (false, false),
-        "topo+zoomout" => (true, true),
-        "proj+zoomout" => (false, true),
-        other => {
-            return Err(value_error(format!(
-                "unknown method '{other}' (known: topo, proj, topo+zoomout, proj+zoomout)"
-            )))
-        }
-    };
-    let mut t = TopoSettings {
-        optimize,
-        then_zoomout,
-        ..TopoSettings::default()
-    };
+    // One vocabulary with the command line: each keyword is set from its text by
+    // `TopoSettings::set`, so names, domains and messages are the CLI's.
+    let mut t = TopoSettings::for_method(method).map_err(|e| value_error(e.to_string()))?;
     let Some(settings) = settings else {
         return Ok(t);
     };
     for (k, v) in settings.iter() {
         let key: String = k.extract()?;
-        let shown = v.repr().map(|r| r.to_string()).unwrap_or_default();
-        let bad = |what: &str| value_error(format!("method '{method}': {key}={shown}: {what}"));
-        let int = || -> PyResult<usize> {
-            let i: i64 = v.extract().map_err(|_| bad("not a non-negative integer"))?;
-            usize::try_from(i).map_err(|_| bad("not a non-negative integer"))
+        let text = if v.is_instance_of::<pyo3::types::PyBool>() {
+            None
+        } else if let Ok(i) = v.extract::<i64>() {
+            Some(i.to_string())
+        } else if let Ok(x) = v.extract::<f64>() {
+            Some(x.to_string())
+        } else {
+            v.extract::<String>().ok()
         };
-        let weight = || -> PyResult<f64> {
-            v.extract::<f64>()
-                .ok()
-                .filter(|w| *w >= 0.0 && w.is_finite())
-                .ok_or_else(|| bad("not a finite weight >= 0"))
-        };
-        let word = || -> PyResult<String> {
-            if let Ok(i) = v.extract::<i64>() {
-                return Ok(i.to_string());
-            }
-            v.extract::<String>().map_err(|_| bad("not a name"))
-        };
-        match key.as_str() {
-            "seed" => {
-                let i: i64 = v.extract().map_err(|_| bad("not a non-negative integer"))?;
-                t.seed = u64::try_from(i).map_err(|_| bad("not a non-negative integer"))?;
-            }
-            "rounds" => t.rounds = int()?,
-            "regions" => t.regions = int()?,
-            "iters" => t.iterations = int()?,
-            "draws" => t.draws = int()?,
-            "data" => t.data = weight()?,
-            "lap" => t.lap = weight()?,
-            "prox" => t.prox = weight()?,
-            "cw" => t.cw = weight()?,
-            "pick" => {
-                t.pick = match word()?.as_str() {
-                    "0" | "off" => Pick::Off,
-                    "1" | "residual" => Pick::Residual,
-                    "class" => Pick::Class,
-                    "flip" => Pick::Flip,
-                    "orient" => Pick::Orient,
-                    "energy" => Pick::Energy,
-                    _ => return Err(bad("0, 1, class, flip, orient or energy")),
-                }
-            }
-            "energy" => {
-                t.energy = match word()?.as_str() {
-                    "persist" => Energy::Persist,
-                    "cont" => Energy::Cont,
-                    "cont_w2" => Energy::ContW2,
-                    _ => return Err(bad("known: persist, cont, cont_w2")),
-                }
-            }
-            "carrier" => {
-                t.carrier = match word()?.as_str() {
-                    "target" => RegionCarrier::Target,
-                    "source" => RegionCarrier::Source,
-                    "both" => RegionCarrier::Both,
-                    _ => return Err(bad("known: target, source, both")),
-                }
-            }
-            "sampling" => {
-                t.sampling = match word()?.as_str() {
-                    "random" => Sampling::Random,
-                    "fps" => Sampling::Fps,
-                    _ => return Err(bad("known: random, fps")),
-                }
-            }
-            "conversion" => {
-                t.conversion = match word()?.as_str() {
-                    "nearest" => PointConversion::Nearest,
-                    "adjoint" => PointConversion::Adjoint,
-                    _ => return Err(bad("known: nearest, adjoint")),
-                }
-            }
-            _ => {
-                return Err(value_error(format!(
-                    "method '{method}': unknown setting '{key}' (known: seed, rounds, regions, \
-                     iters, data, lap, prox, cw, energy, carrier, sampling, conversion, pick, \
-                     draws)"
-                )))
-            }
-        }
+        let text = text.ok_or_else(|| {
+            let shown = v.repr().map(|r| r.to_string()).unwrap_or_default();
+            value_error(format!(
+                "method '{method}': {key}={shown}: not a number or a name"
+            ))
+        })?;
+        t.set(&key, &text)
+            .map_err(|e| value_error(format!("method '{method}': {e}")))?;
     }
     Ok(t)
 }

@@ -197,7 +197,7 @@ def test_bad_inputs(pair, model):
         (lambda: model.topo_refine(rounds=0), r"method 'topo': rounds must be at least 1"),
         (lambda: model.topo_refine(rounds=-2), r"method 'topo': rounds=-2: not a non-negative integer"),
         (lambda: model.topo_refine(lap=np.inf), r"lap=inf: not a finite weight >= 0"),
-        (lambda: model.topo_refine(energy="other"), r"energy='other': known: persist, cont, cont_w2"),
+        (lambda: model.topo_refine(energy="other"), r"energy=other: known: persist, cont, cont_w2"),
         (lambda: model.topo_refine(colour=1), r"unknown setting 'colour' \(known: seed, rounds"),
         (lambda: model.topo_refine(method="topology"), r"unknown method 'topology'"),
         (lambda: ts.fmap_12_from_p2p_21(pair["gt"][:-1], m1, m2), r"p2p_21 has 1681 entries|dimension mismatch"),

@@ -3,9 +3,7 @@
 //! pipeline's typed [`MethodSpec`].
 
 use crate::error::CliError;
-use tofu_pipeline::{
-    Energy, Method, MethodSpec, Pick, PointConversion, RegionCarrier, Sampling, TopoSettings,
-};
+use tofu_pipeline::{Method, MethodSpec, TopoSettings};
 
 /// The method a `--methods` / `--refine` entry names.
 ///
@@ -14,11 +12,11 @@ use tofu_pipeline::{
 /// `proj+zoomout` the same followed by ZoomOut. Their settings follow colons, e.g.
 /// `topo:seed=2:rounds=10:regions=5:iters=12:energy=cont:carrier=both:sampling=fps:conversion=adjoint`,
 /// with the weights `data=W`, `lap=W`, `prox=W`, `cw=W`, `pick=0|1|class|flip|orient|energy`
-/// and `draws=N` ([`TopoSettings`] documents each).
+/// and `draws=N` ([`TopoSettings::set`] parses each; [`TopoSettings`] documents them).
 pub fn parse_method(spec: &str) -> Result<MethodSpec, CliError> {
     let mut parts = spec.split(':');
     let base = parts.next().unwrap_or_default();
-    let (optimize, then_zoomout) = match base {
+    match base {
         "init" | "icp" | "zoomout" if spec.contains(':') => {
             return Err(CliError::usage(format!(
                 "method '{spec}': {base} takes no settings"
@@ -27,102 +25,20 @@ pub fn parse_method(spec: &str) -> Result<MethodSpec, CliError> {
         "init" => return Ok(MethodSpec::Init),
         "icp" => return Ok(MethodSpec::Icp),
         "zoomout" => return Ok(MethodSpec::Zoomout),
-        "topo" => (true, false),
-        "proj" => (false, false),
-        "topo+zoomout" => (true, true),
-        "proj+zoomout" => (false, true),
-        other => {
-            return Err(CliError::usage(format!(
-                "unknown method '{other}' (known: init, icp, zoomout, topo, proj, topo+zoomout, \
-                 proj+zoomout)"
-            )))
-        }
-    };
-    let mut t = TopoSettings {
-        optimize,
-        then_zoomout,
-        ..TopoSettings::default()
-    };
+        _ => {}
+    }
+    let mut t = TopoSettings::for_method(base).map_err(|_| {
+        CliError::usage(format!(
+            "unknown method '{base}' (known: init, icp, zoomout, topo, proj, topo+zoomout, \
+             proj+zoomout)"
+        ))
+    })?;
     for kv in parts {
         let (key, value) = kv
             .split_once('=')
             .ok_or_else(|| CliError::usage(format!("method '{spec}': '{kv}' is not key=value")))?;
-        let bad = |what: &str| CliError::usage(format!("method '{spec}': {key}={value}: {what}"));
-        let int = || {
-            value
-                .parse::<usize>()
-                .map_err(|_| bad("not a non-negative integer"))
-        };
-        let weight = || {
-            value
-                .parse::<f64>()
-                .ok()
-                .filter(|w| *w >= 0.0 && w.is_finite())
-                .ok_or_else(|| bad("not a finite weight >= 0"))
-        };
-        match key {
-            "seed" => {
-                t.seed = value
-                    .parse()
-                    .map_err(|_| bad("not a non-negative integer"))?
-            }
-            "pick" => {
-                t.pick = match value {
-                    "0" => Pick::Off,
-                    "1" => Pick::Residual,
-                    "class" => Pick::Class,
-                    "flip" => Pick::Flip,
-                    "orient" => Pick::Orient,
-                    "energy" => Pick::Energy,
-                    _ => return Err(bad("0, 1, class, flip, orient or energy")),
-                }
-            }
-            "rounds" => t.rounds = int()?,
-            "draws" => t.draws = int()?,
-            "regions" => t.regions = int()?,
-            "iters" => t.iterations = int()?,
-            "data" => t.data = weight()?,
-            "lap" => t.lap = weight()?,
-            "prox" => t.prox = weight()?,
-            "cw" => t.cw = weight()?,
-            "energy" => {
-                t.energy = match value {
-                    "persist" => Energy::Persist,
-                    "cont" => Energy::Cont,
-                    "cont_w2" => Energy::ContW2,
-                    _ => return Err(bad("known: persist, cont, cont_w2")),
-                }
-            }
-            "carrier" => {
-                t.carrier = match value {
-                    "target" => RegionCarrier::Target,
-                    "source" => RegionCarrier::Source,
-                    "both" => RegionCarrier::Both,
-                    _ => return Err(bad("known: target, source, both")),
-                }
-            }
-            "sampling" => {
-                t.sampling = match value {
-                    "random" => Sampling::Random,
-                    "fps" => Sampling::Fps,
-                    _ => return Err(bad("known: random, fps")),
-                }
-            }
-            "conversion" => {
-                t.conversion = match value {
-                    "nearest" => PointConversion::Nearest,
-                    "adjoint" => PointConversion::Adjoint,
-                    _ => return Err(bad("known: nearest, adjoint")),
-                }
-            }
-            _ => {
-                return Err(CliError::usage(format!(
-                    "method '{spec}': unknown setting '{key}' (known: seed, rounds, regions, \
-                     iters, data, lap, prox, cw, energy, carrier, sampling, conversion, pick, \
-                     draws)"
-                )))
-            }
-        }
+        t.set(key, value)
+            .map_err(|e| CliError::usage(format!("method '{spec}': {e}")))?;
     }
     Ok(MethodSpec::Topo(t))
 }
@@ -137,6 +53,7 @@ pub fn method_by_name(spec: &str) -> Result<Box<dyn Method>, CliError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use tofu_pipeline::{Pick, RegionCarrier};
 
     #[test]
     fn names_and_settings_parse_into_the_typed_spec() {

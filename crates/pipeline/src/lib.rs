@@ -28,9 +28,11 @@ mod method;
 mod shape;
 pub mod shard;
 mod topo;
+mod topo_keys;
 
 pub use error::PipelineError;
 pub use initial::{initial_map, Landmarks, PairInput, PipelineOptions, DEFAULT_W_ORIENT};
 pub use method::{Icp, Init, MapOutput, Method, MethodSpec, ZoomOut};
 pub use shape::{Geodesics, PreparedShape};
 pub use topo::{Energy, Pick, PointConversion, RegionCarrier, Sampling, Topo, TopoSettings};
+pub use topo_keys::TOPO_KEYS;
