@@ -426,6 +426,21 @@ impl FmapProblem {
                 )));
             }
         }
+        // Only the ratios matter: weights whose sum overflows are first divided by the largest,
+        // which leaves the effective weights unchanged instead of making them 0.
+        let (w_desc, w_lap, w_comm, w_orient) = {
+            let largest = w_desc.max(w_lap).max(w_comm).max(w_orient);
+            if (w_desc + w_lap + w_comm + w_orient).is_finite() {
+                (w_desc, w_lap, w_comm, w_orient)
+            } else {
+                (
+                    w_desc / largest,
+                    w_lap / largest,
+                    w_comm / largest,
+                    w_orient / largest,
+                )
+            }
+        };
         let w_total = w_desc + w_lap + w_comm + w_orient;
         if w_total <= 0.0 {
             return Err(FmapError::InvalidArgument("all weights are 0".into()));

@@ -170,3 +170,44 @@ fn rejects_bad_input() {
         Err(FmapError::Dimension(_))
     ));
 }
+
+/// Only the ratios of the weights matter, at any size: weights whose sum overflows give the map of
+/// the same weights scaled down (issue 15: `tofu match` with every weight 1e308 failed with "not
+/// positive definite ... raise w_desc", the effective weights all 0 from x / inf).
+#[test]
+fn huge_weights_give_the_map_of_their_ratios() {
+    let b1 = synthetic_basis(40, 6, 7);
+    let b2 = synthetic_basis(45, 6, 17);
+    let desc = Descriptors {
+        d1: random_descriptors(40, 3, 7),
+        d2: random_descriptors(45, 3, 8),
+    };
+    let opts = |scale: f64| SolveOptions {
+        k1: 5,
+        k2: 4,
+        w_desc: scale,
+        w_lap: 0.5 * scale,
+        w_comm: 0.7 * scale,
+        mask: LaplacianMask::Squared,
+        normalize: true,
+        fix_constant: false,
+        w_orient: 0.0,
+    };
+    let solve = |scale: f64| {
+        FmapProblem::new(&b1, &b2, &desc, &opts(scale))
+            .unwrap()
+            .solve()
+            .unwrap()
+    };
+    let (c, huge) = (solve(1.0), solve(1e308));
+    for j in 0..5 {
+        for i in 0..4 {
+            assert!(
+                (c[(i, j)] - huge[(i, j)]).abs() <= 1e-12 * c[(i, j)].abs().max(1.0),
+                "({i}, {j}): {} against {}",
+                huge[(i, j)],
+                c[(i, j)]
+            );
+        }
+    }
+}
