@@ -181,7 +181,7 @@ pub struct TopoSettings {
     pub then_zoomout: bool,
     /// Seed of the region draws (`seed=`).
     pub seed: u64,
-    /// Rounds of regions (`rounds=`, at least 1; default 5).
+    /// Rounds of regions (`rounds=`, 1 to 10000; default 5).
     pub rounds: usize,
     /// Regions per round (`regions=`, at least 1; the paper's 5).
     pub regions: usize,
@@ -205,7 +205,7 @@ pub struct TopoSettings {
     pub conversion: PointConversion,
     /// Fall back on the map without the energy when a judge prefers it (`pick=`; [`Pick`]).
     pub pick: Pick,
-    /// Independent region draws whose medoid is kept (`draws=`, at least 1).
+    /// Independent region draws whose medoid is kept (`draws=`, 1 to 1000).
     pub draws: usize,
 }
 
@@ -266,21 +266,35 @@ impl TopoSettings {
     }
 }
 
+/// The most rounds a topological method runs: each is a Voronoi partition of a shape and an
+/// optimisation, and keeps a log (the paper runs 5).
+pub(crate) const MAX_ROUNDS: usize = 10_000;
+
+/// The most region draws a topological method makes: every draw is a whole refinement, kept in
+/// memory until the medoid of all of them, which compares every pair, is found (3 are enough to
+/// outvote a mirror flip).
+pub(crate) const MAX_DRAWS: usize = 1_000;
+
 impl Topo {
     /// The method with these settings, reported under `name`.
     ///
     /// # Errors
-    /// [`PipelineError::Invalid`] naming the setting: `rounds`, `regions` or `draws` of 0, or a
-    /// weight (`data`, `lap`, `prox`, `cw`) negative or not finite.
+    /// [`PipelineError::Invalid`] naming the setting: `rounds`, `regions` or `draws` of 0, more
+    /// than 10000 rounds or 1000 draws (`MAX_ROUNDS`, `MAX_DRAWS`: a larger count would exhaust
+    /// memory before the user's patience), or a weight (`data`, `lap`, `prox`, `cw`)
+    /// negative or not finite. Regions are checked against the shape when the method runs.
     pub fn new(name: String, s: TopoSettings) -> Result<Topo, PipelineError> {
         let bad = |what: String| PipelineError::Invalid(format!("method '{name}': {what}"));
-        for (key, v) in [
-            ("rounds", s.rounds),
-            ("regions", s.regions),
-            ("draws", s.draws),
+        for (key, v, max) in [
+            ("rounds", s.rounds, MAX_ROUNDS),
+            ("regions", s.regions, usize::MAX),
+            ("draws", s.draws, MAX_DRAWS),
         ] {
             if v == 0 {
                 return Err(bad(format!("{key} must be at least 1")));
+            }
+            if v > max {
+                return Err(bad(format!("{key}={v} is more than {max}")));
             }
         }
         for (key, w) in [
@@ -344,7 +358,16 @@ impl Method for Topo {
     fn needs_geodesics(&self) -> bool {
         true
     }
+    /// The refined map; an error names the method as it was given (`topo:regions=163: ...`), so
+    /// that a setting the pair cannot take is found on the command line.
     fn run(&self, pair: &PairInput<'_>) -> Result<MapOutput, PipelineError> {
+        self.refine(pair)
+            .map_err(|e| PipelineError::on(format!("method '{}'", self.name), e))
+    }
+}
+
+impl Topo {
+    fn refine(&self, pair: &PairInput<'_>) -> Result<MapOutput, PipelineError> {
         let (s1, s2) = (pair.shape1, pair.shape2);
         let (k2, k1) = (pair.init_fmap_12.nrows(), pair.init_fmap_12.ncols());
         let rp = RefinePair::new(
@@ -500,6 +523,33 @@ impl Method for Topo {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Counts that would exhaust memory (the logs of every round, the maps of every draw) are
+    /// refused when the method is built, naming the setting (issue 15: `topo:draws=1000000000`
+    /// aborted on an 80 GB allocation, `topo:rounds=1000000000` on 184 GB, and
+    /// `draws=18446744073709551615` overflowed `draws + 1`).
+    #[test]
+    fn counts_beyond_memory_are_refused_naming_the_setting() {
+        let with = |rounds: usize, draws: usize| {
+            let s = TopoSettings {
+                rounds,
+                draws,
+                ..TopoSettings::default()
+            };
+            Topo::new("topo:x".into(), s).map(|_| ())
+        };
+        assert!(with(MAX_ROUNDS, MAX_DRAWS).is_ok());
+        for (rounds, draws, want) in [
+            (MAX_ROUNDS + 1, 1, "rounds=10001 is more than 10000"),
+            (1_000_000_000, 1, "rounds=1000000000"),
+            (1, MAX_DRAWS + 1, "draws=1001 is more than 1000"),
+            (1, usize::MAX, "draws=18446744073709551615"),
+            (0, 1, "rounds must be at least 1"),
+        ] {
+            let e = with(rounds, draws).unwrap_err().to_string();
+            assert!(e.contains("method 'topo:x'") && e.contains(want), "{e}");
+        }
+    }
 
     /// The antipode of every vertex of `mesh` (the nearest vertex to `-x`).
     fn antipodes(mesh: &tofu_geometry::mesh::TriMesh) -> Vec<usize> {
