@@ -214,7 +214,10 @@ fn outputs_to_devices_are_written_through() {
     // The link itself is still there, not replaced by a regular file (where it points depends on
     // this test's own stdout, a file under a redirection).
     let link = std::fs::symlink_metadata("/dev/stdout").unwrap();
-    assert!(!link.file_type().is_file(), "/dev/stdout was replaced by a file");
+    assert!(
+        !link.file_type().is_file(),
+        "/dev/stdout was replaced by a file"
+    );
     let o = tofu(&["basis", s(&m), "-k", "3", "-o", "/dev/null"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(!Path::new("/dev/null").is_file());
