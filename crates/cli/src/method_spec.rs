@@ -25,12 +25,23 @@ pub fn parse_method(spec: &str) -> Result<MethodSpec, CliError> {
         "init" => return Ok(MethodSpec::Init),
         "icp" => return Ok(MethodSpec::Icp),
         "zoomout" => return Ok(MethodSpec::Zoomout),
+        "" => {
+            return Err(CliError::usage(format!(
+                "method '{spec}': no method name (an empty --refine, or a --methods list with \
+                 two commas in a row or one at an end)"
+            )))
+        }
         _ => {}
     }
     let mut t = TopoSettings::for_method(base).map_err(|_| {
+        let within = if spec == base {
+            String::new()
+        } else {
+            format!("method '{spec}': ")
+        };
         CliError::usage(format!(
-            "unknown method '{base}' (known: init, icp, zoomout, topo, proj, topo+zoomout, \
-             proj+zoomout)"
+            "{within}unknown method '{base}' (known: init, icp, zoomout, topo, proj, \
+             topo+zoomout, proj+zoomout)"
         ))
     })?;
     for kv in parts {
@@ -83,6 +94,10 @@ mod tests {
             ("topo:seed", "'seed' is not key=value"),
             ("icp:seed=1", "icp takes no settings"),
             ("nope", "unknown method 'nope'"),
+            ("none:seed=1", "method 'none:seed=1': unknown method 'none'"),
+            // A list split on its commas gives empty names: `init,,icp`.
+            ("", "no method name"),
+            (":seed=1", "no method name"),
         ] {
             let e = method_by_name(spec).err().expect(spec).to_string();
             assert!(e.contains(want), "{spec}: {e}");

@@ -46,10 +46,15 @@ pub enum FunctionSpec {
 }
 
 impl FunctionSpec {
-    /// Parse `hks:T` or a path.
+    /// Parse `hks:T` or a path; errors quote `s`.
     pub fn parse(s: &str) -> Result<FunctionSpec, CliError> {
+        if s.is_empty() {
+            return Err(CliError::usage(
+                "'': a function is a .txt or .npy file, or hks:T",
+            ));
+        }
         if let Some(t) = s.strip_prefix("hks:") {
-            return Ok(FunctionSpec::Hks(parse_time(t)?));
+            return Ok(FunctionSpec::Hks(parse_time(t, &format!("'{s}'"))?));
         }
         Ok(FunctionSpec::File(PathBuf::from(s)))
     }
@@ -59,7 +64,7 @@ impl FunctionSpec {
         match (function, hks) {
             (Some(f), None) => Ok(FunctionSpec::File(f)),
             (None, Some(t)) => {
-                check_time(t)?;
+                check_time(t, "--hks")?;
                 Ok(FunctionSpec::Hks(t))
             }
             _ => Err(CliError::usage(
@@ -69,27 +74,63 @@ impl FunctionSpec {
     }
 }
 
-fn check_time(t: f64) -> Result<f64, CliError> {
+/// `t` if it is a positive, finite HKS time; else a usage error about `what` (the option or the
+/// argument as given).
+fn check_time(t: f64, what: &str) -> Result<f64, CliError> {
     if t.is_finite() && t > 0.0 {
         Ok(t)
     } else {
         Err(CliError::usage(format!(
-            "HKS time must be a positive number, got {t}"
+            "{what}: the HKS time must be a positive number, got {t}"
         )))
     }
 }
 
-fn parse_time(s: &str) -> Result<f64, CliError> {
+fn parse_time(s: &str, what: &str) -> Result<f64, CliError> {
     let t: f64 = s
         .trim()
         .parse()
-        .map_err(|_| CliError::usage(format!("'{s}' is not a number (HKS time)")))?;
-    check_time(t)
+        .map_err(|_| CliError::usage(format!("{what}: '{s}' is not a number (HKS time)")))?;
+    check_time(t, what)
 }
 
-/// Parse a comma-separated list of positive times.
+/// Parse the comma-separated list of positive times of `--hks`.
 pub fn parse_times(s: &str) -> Result<Vec<f64>, CliError> {
-    s.split(',').map(parse_time).collect()
+    s.split(',')
+        .map(|t| parse_time(t, &format!("--hks '{s}'")))
+        .collect()
+}
+
+/// The first `k` Laplace-Beltrami eigenpairs of `mesh`, read from `path`, as the option `option`
+/// asks ([`laplace_beltrami_basis`]).
+///
+/// # Errors
+/// A message naming the file, and the option for a count of 0 or of at least the number of
+/// vertices (the solver finds at most `n - 1`); the solver's own errors (a vertex in no face, ...)
+/// prefixed with the file.
+pub fn eigenbasis(
+    path: &Path,
+    mesh: &TriMesh,
+    k: usize,
+    option: &str,
+    options: &EigenOptions,
+) -> Result<Eigenbasis, CliError> {
+    let n = mesh.n_vertices();
+    if k == 0 {
+        return Err(CliError::new(format!(
+            "{}: 0 eigenpairs asked for ({option}); at least 1 is needed",
+            path.display()
+        )));
+    }
+    if k >= n {
+        return Err(CliError::new(format!(
+            "{}: {option} {k} is too large: the mesh has {n} vertices, so at most {} eigenpairs",
+            path.display(),
+            n.saturating_sub(1)
+        )));
+    }
+    laplace_beltrami_basis(mesh, k, options)
+        .map_err(|e| CliError::new(format!("{}: {e}", path.display())))
 }
 
 /// A mesh with its edge graph and (lazily) its eigenbasis.
@@ -126,18 +167,16 @@ impl Shape {
         self.mesh.n_vertices()
     }
 
-    /// The first `k` eigenpairs, computed once (a larger earlier request is truncated).
-    pub fn basis(&mut self, k: usize) -> Result<&Eigenbasis, CliError> {
-        if k == 0 {
-            return Err(CliError::new(format!(
-                "{}: 0 eigenpairs asked for (--hks-k or -k); at least 1 is needed",
-                self.path.display()
-            )));
-        }
+    /// At least the first `k` eigenpairs (the option `option` asked for them), computed once: a
+    /// larger earlier request is returned whole.
+    ///
+    /// # Errors
+    /// As [`eigenbasis`].
+    pub fn basis(&mut self, k: usize, option: &str) -> Result<&Eigenbasis, CliError> {
         let have = self.basis.as_ref().map_or(0, |b| b.k());
-        if have < k {
+        if have < k || k == 0 {
             let start = Instant::now();
-            let b = laplace_beltrami_basis(&self.mesh, k, &EigenOptions::default())?;
+            let b = eigenbasis(&self.path, &self.mesh, k, option, &EigenOptions::default())?;
             eprintln!(
                 "  basis: {k} eigenpairs of {} ({} vertices) in {:.2} s",
                 self.path.display(),
@@ -154,7 +193,7 @@ impl Shape {
         match spec {
             FunctionSpec::File(p) => read_vector(p, Some(self.n())),
             FunctionSpec::Hks(t) => {
-                let basis = self.basis(hks_k)?;
+                let basis = self.basis(hks_k, "--hks-k")?;
                 let m = hks(basis, &[*t], Scaling::UnitArea)?;
                 Ok(m.col(0).iter().copied().collect())
             }

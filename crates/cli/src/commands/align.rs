@@ -97,7 +97,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         tofu_persistence::filtration::persistence(&s1.graph, &f1, popts)?
     } else {
         let g1 = s1.graph.clone();
-        let b1 = s1.basis(a.k.max(a.hks_k))?;
+        let b1 = s1.basis(a.k, "-k")?;
         target_diagram(&g1, b1, &f1, a.k, popts)?
     };
     let target_xy = target.coordinates();
@@ -108,11 +108,14 @@ pub fn run(a: Args) -> Result<(), CliError> {
     };
     options.lbfgs.max_iterations = a.max_iter;
     let g2 = s2.graph.clone();
-    let b2 = s2.basis(a.k.max(a.hks_k))?;
+    let b2 = s2.basis(a.k, "-k")?;
     let r = align(&g2, b2, &f2, &target_xy, &options, |_| true)?;
     let before = bottleneck(&r.diagram_before.coordinates(), &target_xy)?.distance;
     let after = bottleneck(&r.diagram_after.coordinates(), &target_xy)?.distance;
-    super::simplify::check_finished(&r)?;
+    super::simplify::check_finished(
+        &r,
+        &format!("{} aligned to the diagram of {}", a.function2, a.function1),
+    )?;
     put_matrix(&mut out, &a.output, &r.function, r.function.len(), None)?;
     if let (Some(prefix), Some(t)) = (&a.diagrams, &target_csv) {
         super::simplify::put_diagrams(&mut out, prefix, &r)?;
@@ -135,7 +138,8 @@ pub fn run(a: Args) -> Result<(), CliError> {
             ],
             &super::simplify::energy_history(&r),
             &out.temp_path(p)?,
-        )?;
+        )
+        .map_err(|e| CliError::new(format!("--render {}: {e}", p.display())))?;
     }
     out.commit()?;
     println!("wrote {}", a.output.display());

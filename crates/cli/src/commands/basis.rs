@@ -2,10 +2,11 @@
 
 use crate::error::CliError;
 use crate::files::{outputs, put_matrix};
+use crate::shape::eigenbasis;
 use clap::Args as ClapArgs;
 use std::path::PathBuf;
 use std::time::Instant;
-use tofu_geometry::eigen::{laplace_beltrami_basis, relative_residuals, EigenOptions};
+use tofu_geometry::eigen::{relative_residuals, EigenOptions};
 use tofu_geometry::laplacian::{cotangent_stiffness, MassKind};
 
 /// Arguments of `tofu basis`.
@@ -51,7 +52,7 @@ pub fn run(a: Args) -> Result<(), CliError> {
         ..EigenOptions::default()
     };
     let start = Instant::now();
-    let basis = laplace_beltrami_basis(&mesh, a.k, &options)?;
+    let basis = eigenbasis(&a.mesh, &mesh, a.k, "-k", &options)?;
     let seconds = start.elapsed().as_secs_f64();
     let w = cotangent_stiffness(&mesh);
     let res = relative_residuals(&w, &basis.mass, &basis.eigenvalues, &basis.vectors);

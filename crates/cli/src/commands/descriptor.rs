@@ -2,11 +2,11 @@
 
 use crate::error::CliError;
 use crate::files::{outputs, put_matrix};
-use crate::shape::parse_times;
+use crate::shape::{eigenbasis, parse_times};
 use clap::Args as ClapArgs;
 use std::path::PathBuf;
 use tofu_geometry::descriptors::{hks, wks, Scaling};
-use tofu_geometry::eigen::{laplace_beltrami_basis, EigenOptions};
+use tofu_geometry::eigen::EigenOptions;
 
 /// Arguments of `tofu descriptor`.
 #[derive(ClapArgs)]
@@ -44,7 +44,16 @@ pub fn run(a: Args) -> Result<(), CliError> {
             ))
         }
     };
-    let basis = laplace_beltrami_basis(&mesh, a.k, &EigenOptions::default())?;
+    if a.wks.is_some() && a.k < 3 {
+        // The WKS spans the log-spectrum from the first to the last nonzero eigenvalue.
+        return Err(CliError::usage(format!(
+            "-k {}: the WKS needs at least 3 eigenpairs (two distinct nonzero eigenvalues)",
+            a.k
+        )));
+    }
+    let basis = eigenbasis(&a.mesh, &mesh, a.k, "-k", &EigenOptions::default())?;
+    let in_file =
+        |e: tofu_geometry::GeometryError| CliError::new(format!("{}: {e}", a.mesh.display()));
     let m = match (times, a.wks) {
         (Some(t), _) => {
             let s = if a.no_scaling {
@@ -52,9 +61,9 @@ pub fn run(a: Args) -> Result<(), CliError> {
             } else {
                 Scaling::UnitArea
             };
-            hks(&basis, &t, s)?
+            hks(&basis, &t, s).map_err(in_file)?
         }
-        (None, Some(e)) => wks(&basis, e, 7.0)?,
+        (None, Some(e)) => wks(&basis, e, 7.0).map_err(in_file)?,
         _ => unreachable!("checked above"),
     };
     let (n, c) = (m.nrows(), m.ncols());

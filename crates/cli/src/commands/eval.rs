@@ -83,6 +83,11 @@ pub fn run(a: Args) -> Result<(), CliError> {
     if let Some(p) = &a.plot {
         super::render::check_plot(p)?;
     }
+    if a.gt.is_empty() {
+        return Err(CliError::usage(
+            "--gt is empty: give identity or a map file",
+        ));
+    }
     let gt_file = (a.gt != "identity").then(|| Path::new(&a.gt));
     let inputs = [a.source.as_path(), a.target.as_path(), a.map.as_path()]
         .into_iter()

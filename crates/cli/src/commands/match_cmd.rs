@@ -42,6 +42,11 @@ pub fn run(a: Args) -> Result<(), CliError> {
         m => method_by_name(m)?,
     };
     let options = a.matching.options()?;
+    if a.landmarks.is_empty() {
+        return Err(CliError::usage(
+            "--landmarks is empty: give a file of vertex pairs, auto or none",
+        ));
+    }
     if a.output.exists() && !a.output.is_dir() {
         return Err(CliError::new(format!(
             "{}: exists and is not a folder (-o names the output folder)",

@@ -3,7 +3,7 @@
 use super::describe_diagram;
 use crate::error::CliError;
 use crate::files::{diagram_csv, outputs, put_matrix, Outputs};
-use crate::shape::{FunctionArgs, Shape};
+use crate::shape::{FunctionArgs, FunctionSpec, Shape};
 use clap::Args as ClapArgs;
 use std::path::PathBuf;
 use tofu_topo::optimize::BasisOptimization;
@@ -59,9 +59,14 @@ pub fn run(a: Args) -> Result<(), CliError> {
     };
     options.lbfgs.max_iterations = a.max_iter;
     let graph = shape.graph.clone();
-    let basis = shape.basis(a.k.max(a.function.hks_k))?;
+    // The HKS's basis, if larger, is reused (the first k eigenpairs of it).
+    let basis = shape.basis(a.k, "-k")?;
     let r = simplify(&graph, basis, &f, &options, |_| true)?;
-    check_finished(&r)?;
+    let what = match &spec {
+        FunctionSpec::File(p) => p.display().to_string(),
+        FunctionSpec::Hks(t) => format!("the HKS at --hks {t}"),
+    };
+    check_finished(&r, &what)?;
     put_matrix(&mut out, &a.output, &r.function, r.function.len(), None)?;
     if let Some(prefix) = &a.diagrams {
         put_diagrams(&mut out, prefix, &r)?;
@@ -76,23 +81,24 @@ pub fn run(a: Args) -> Result<(), CliError> {
             &[("before", &r.diagram_before), ("after", &r.diagram_after)],
             &energy_history(&r),
             &out.temp_path(p)?,
-        )?;
+        )
+        .map_err(|e| CliError::new(format!("--render {}: {e}", p.display())))?;
     }
     out.commit()?;
     println!("wrote {}", a.output.display());
     Ok(())
 }
 
-/// An optimisation that ended on a non-finite energy produced no usable function: an error,
-/// with nothing written.
-pub fn check_finished(r: &BasisOptimization) -> Result<(), CliError> {
+/// An optimisation that ended on a non-finite energy produced no usable function: an error
+/// naming `what` was optimised, with nothing written.
+pub fn check_finished(r: &BasisOptimization, what: &str) -> Result<(), CliError> {
     if matches!(r.report.stop, tofu_optim::StopReason::NonFiniteEnergy)
         || !r.report.energy.is_finite()
         || r.function.iter().any(|v| !v.is_finite())
     {
         return Err(CliError::new(format!(
-            "the optimisation reached a non-finite energy (from {:e}); the function's values \
-             are too large for it — rescale the function",
+            "{what}: the optimisation reached a non-finite energy (from {:e}); the function's \
+             values are too large for it — rescale the function",
             r.report.initial_energy
         )));
     }
