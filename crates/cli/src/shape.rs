@@ -117,7 +117,7 @@ pub fn eigenbasis(
 ) -> Result<Eigenbasis, CliError> {
     let n = mesh.n_vertices();
     if k == 0 {
-        return Err(CliError::new(format!(
+        return Err(CliError::usage(format!(
             "{}: 0 eigenpairs asked for ({option}); at least 1 is needed",
             path.display()
         )));

@@ -959,7 +959,7 @@ fn a_descriptor_written_as_npy_is_a_function_tofu_reads() {
 
 /// Regressions of issue 15: `--hks-k 0` panicked, `bench --limit 0` wrote a summary of no pair
 /// (`"mean_error": -0.0`) and `--methods init,init` two rows per pair under one summary entry.
-/// Each is now one `error:` line, exit 1, and nothing written.
+/// Each is now one `error:` line, exit 2 (a usage error), and nothing written.
 #[test]
 fn zero_eigenpairs_no_pairs_and_repeated_methods_are_refused() {
     let dir = tempfile::tempdir().unwrap();
@@ -988,7 +988,8 @@ fn zero_eigenpairs_no_pairs_and_repeated_methods_are_refused() {
         ],
     ] {
         let o = tofu(&cmd);
-        assert_eq!(o.status.code(), Some(1), "{cmd:?}: {}", stderr(&o));
+        // An option's value outside its domain: a usage error.
+        assert_eq!(o.status.code(), Some(2), "{cmd:?}: {}", stderr(&o));
         let e = stderr(&o);
         assert!(e.contains("0 eigenpairs") && e.contains("a.off"), "{e}");
         assert_eq!(

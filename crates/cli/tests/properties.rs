@@ -1361,11 +1361,7 @@ fn case_count(divisor: usize) -> usize {
 /// finding)`. A case whose only fault is an error line that names neither its option nor its
 /// value, with one of these messages, is listed but does not fail the property (unless
 /// `TOFU_PROPERTY_STRICT` is set).
-const KNOWN_OPEN: &[(&str, &str)] = &[(
-    "no mesh named",
-    "bench: a shape of the pairs file with no mesh in --data is reported without naming the \
-     pairs file",
-)];
+const KNOWN_OPEN: &[(&str, &str)] = &[];
 
 /// The known open finding behind `bad`, if it is the only fault and the error line shows it.
 fn known_open(stderr: &str, bad: &[String]) -> Option<&'static str> {

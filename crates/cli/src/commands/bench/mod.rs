@@ -558,7 +558,22 @@ pub fn run(args: Args) -> Result<(), CliError> {
     names.dedup();
     let paths: Vec<PathBuf> = names
         .iter()
-        .map(|n| mesh_path(args.data(), n))
+        .map(|n| {
+            mesh_path(args.data(), n).map_err(|e| {
+                // Name the pair that asks for the shape, in the pairs file.
+                let i = pairs
+                    .iter()
+                    .position(|p| p.source == *n || p.target == *n)
+                    .unwrap_or(0);
+                e.within(&format!(
+                    "{}: pair {} ('{} {}')",
+                    args.pairs().display(),
+                    i + 1,
+                    pairs[i].source,
+                    pairs[i].target
+                ))
+            })
+        })
         .collect::<Result<_, _>>()?;
     // Every output is declared now and written at the end, all together; the folder (nested
     // ones too) is created only then, or when the first pair's records are journaled.
