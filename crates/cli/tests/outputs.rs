@@ -403,3 +403,18 @@ fn bench_refuses_more_landmarks_than_ground_truth_points() {
     );
     assert!(!out.exists());
 }
+
+/// `eval --one-based` on the smallest 64-bit integer panicked on `v - 1` (issue 15, found while
+/// hardening render, which reads maps the same way).
+#[test]
+fn one_based_maps_with_the_smallest_integer_are_out_of_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = mesh(dir.path(), "m.off", 0);
+    let map = dir.path().join("map.txt");
+    std::fs::write(&map, "-9223372036854775808\n").unwrap();
+    let o = tofu(&["eval", s(&m), s(&m), "--map", s(&map), "--one-based"]);
+    fails_with(
+        &o,
+        "map.txt: line 1: vertex -9223372036854775808 is out of range",
+    );
+}

@@ -57,7 +57,8 @@ pub fn read_vertex_map(
                 i + 1
             ))
         })?;
-        let v = if one_based { v - 1 } else { v };
+        // i64::MIN has no predecessor: it is out of range like every negative index.
+        let v = if one_based { v.saturating_sub(1) } else { v };
         if v < 0 || v as usize >= n_target {
             return Err(CliError::new(format!(
                 "{}: line {}: vertex {t} is out of range (the target has {n_target} vertices{})",
