@@ -377,6 +377,12 @@ fn plots_whose_axis_width_overflows_are_refused_not_hung() {
     let p = EnergyPlot::new(vec![EnergySeries::new("e", vec![0.85e308, -0.85e308])]);
     let e = error_of(bounded("energy", move || p.to_image()), "energy");
     assert!(e.contains("energy plot"), "{e}");
+    // A constant energy of any size is drawn (a band of +-0.5 vanished at 1e305, and the error
+    // printed both ends in 306 digits).
+    for c in [9.9e305, -3e307, 1e-300, 0.0] {
+        let p = EnergyPlot::new(vec![EnergySeries::new("e", vec![c, c, c])]);
+        assert!(bounded("energy", move || p.to_image()).is_ok(), "{c}");
+    }
     // Up to the limit, wide diagrams are drawn.
     let d = DiagramPlot::new(vec![DiagramSeries::from_coordinates(
         "wide",

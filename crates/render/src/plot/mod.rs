@@ -108,7 +108,7 @@ pub(crate) fn check_range(lo: f64, hi: f64, what: &str) -> Result<(), RenderErro
         Ok(())
     } else {
         Err(RenderError::invalid(format!(
-            "{what}: the values span [{lo}, {hi}], which cannot be drawn (too large?)"
+            "{what}: the values span [{lo:e}, {hi:e}], which cannot be drawn (too large?)"
         )))
     }
 }
@@ -372,7 +372,9 @@ pub(crate) fn padded(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
         let p = (hi - lo) * pad;
         (lo - p, hi + p)
     } else {
-        (lo - 0.5, lo + 0.5)
+        // A constant: a band around it of its own scale (0.5 absolute would vanish at 1e300).
+        let h = (lo.abs() * pad).max(0.5);
+        (lo - h, lo + h)
     }
 }
 
