@@ -5,12 +5,13 @@
 #
 # Needs the Rust toolchain and Python 3 (with venv and pip; the Python half fetches maturin, numpy
 # and pytest from PyPI). Extra arguments go to `cargo test`. Skip the Python half with
-# TOFU_SKIP_PYTHON=1.
+# TOFU_SKIP_PYTHON=1; TOFU_TEST_TIMEOUT (seconds, default 2400) bounds the Rust tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 echo "== cargo test --workspace"
-cargo test --workspace "$@"
+# A hung test fails the run here, with its name in the log, instead of eating CI's budget.
+timeout "${TOFU_TEST_TIMEOUT:-2400}" cargo test --workspace "$@"
 
 if [ "${TOFU_SKIP_PYTHON:-0}" = 1 ]; then
   echo "== Python tests skipped (TOFU_SKIP_PYTHON=1)"
