@@ -7,11 +7,10 @@ use std::process::{Command, Output};
 use tofu_geometry::shapes::bumpy_sphere;
 
 fn tofu(args: &[&str]) -> Output {
-    let o = Command::new(env!("CARGO_BIN_EXE_tofu"))
+    Command::new(env!("CARGO_BIN_EXE_tofu"))
         .args(args)
         .output()
-        .expect("the tofu binary runs");
-    o
+        .expect("the tofu binary runs")
 }
 
 fn ok(args: &[&str]) -> String {

@@ -253,6 +253,7 @@ fn check_landmark_file(
 /// Indices (into the ground-truth points) of the landmarks: `first`, then farthest points.
 fn landmark_indices(
     args: &Args,
+    options: &PipelineOptions,
     first: usize,
     source: &PreparedShape,
     points: &[usize],
@@ -283,7 +284,7 @@ fn landmark_indices(
         )));
     }
     // Each landmark adds a block of wave-kernel-map columns on every vertex.
-    let columns = (count + 1).saturating_mul(ctx_columns(args)?);
+    let columns = (count + 1).saturating_mul(options.descriptors.columns_per_block());
     let values = columns.saturating_mul(source.mesh.n_vertices());
     if values > MAX_SIGNATURE_VALUES {
         return Err(CliError::usage(format!(
@@ -358,7 +359,7 @@ fn run_pair(ctx: &Prepared<'_>, spec: &PairSpec) -> Result<PairResult, CliError>
     let (l_target, l_source) = match landmark_file {
         Some(file) => (file[&spec.target].clone(), file[&spec.source].clone()),
         None => {
-            let lm = landmark_indices(args, first, source, ps)
+            let lm = landmark_indices(args, options, first, source, ps)
                 .map_err(|e| e.within(&format!("pair {} -> {}", spec.source, spec.target)))?;
             (
                 lm.iter().map(|&i| pt[i]).collect(),
@@ -384,11 +385,6 @@ fn run_pair(ctx: &Prepared<'_>, spec: &PairSpec) -> Result<PairResult, CliError>
     let maps: Vec<&[usize]> = maps.iter().map(Vec::as_slice).collect();
     let errors = batched_errors(target, args.geodesics, ps, pt, &maps).map_err(|e| context(&e))?;
     Ok(PairResult { errors, seconds })
-}
-
-/// Columns of one descriptor block (the WKS kept) under the run's matching options.
-fn ctx_columns(args: &Args) -> Result<usize, CliError> {
-    Ok(args.matching.options()?.descriptors.columns_per_block())
 }
 
 /// A pair's row of records from its results.
