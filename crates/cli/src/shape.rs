@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tofu_geometry::descriptors::{hks, Scaling};
 use tofu_geometry::eigen::{laplace_beltrami_basis, EigenOptions, Eigenbasis};
+use tofu_geometry::laplacian::{cotangent_stiffness, lumped_mass, MassKind};
 use tofu_geometry::TriMesh;
 use tofu_persistence::Graph;
 
@@ -142,7 +143,15 @@ pub struct Shape {
     /// Its edge graph.
     pub graph: Graph,
     basis: Option<Eigenbasis>,
+    /// The file the basis was read from ([`Shape::use_basis_file`]): no more eigenpairs than it
+    /// holds can be had.
+    basis_file: Option<PathBuf>,
 }
+
+/// How far from 1 the mass norm of a column of a basis file, and from 0 the mass inner product of
+/// neighbouring columns, may be: `tofu basis` writes them orthonormal to about `1e-12`; a basis of
+/// another mesh, a scaled one or one for the Voronoi mass is off by far more.
+pub const BASIS_FILE_TOLERANCE: f64 = 1e-6;
 
 impl Shape {
     /// Read a mesh (.off / .ply / .obj) and build its edge graph.
@@ -159,7 +168,90 @@ impl Shape {
             mesh,
             graph,
             basis: None,
+            basis_file: None,
         })
+    }
+
+    /// Use the eigenvectors in `file` — an `n x k` matrix (.npy or .txt) as `tofu basis` writes it,
+    /// mass-orthonormal for the barycentric lumped mass `A` of this mesh — instead of computing
+    /// them. The eigenvalues are their Rayleigh quotients `phi^T W phi` (cotangent `W`). Checked in
+    /// `O(n k)`: the row count, `|phi_j^T A phi_j - 1|` and `|phi_j^T A phi_{j+1}|` at most
+    /// [`BASIS_FILE_TOLERANCE`], and ascending eigenvalues (to `1e-9` of the largest).
+    ///
+    /// # Errors
+    /// A message naming the file (and the mesh) when it cannot be read or fails a check.
+    pub fn use_basis_file(&mut self, file: &Path) -> Result<(), CliError> {
+        let named = |what: String| CliError::new(format!("--basis {}: {what}", file.display()));
+        let m = tofu_formats::matrix::read_matrix(file)?;
+        let n = self.n();
+        if m.rows != n {
+            return Err(named(format!(
+                "{} rows, but {} has {n} vertices: a basis has one row per vertex",
+                m.rows,
+                self.path.display()
+            )));
+        }
+        if m.cols == 0 {
+            return Err(named("no columns".into()));
+        }
+        let k = m.cols;
+        let mass = lumped_mass(&self.mesh, MassKind::Barycentric);
+        let vectors = faer::Mat::from_fn(n, k, |i, j| m.data[i * k + j]);
+        drop(m);
+        let w = cotangent_stiffness(&self.mesh);
+        let mut eigenvalues = Vec::with_capacity(k);
+        for j in 0..k {
+            let phi = vectors.col(j);
+            let norm: f64 = phi.iter().zip(&mass).map(|(p, a)| p * p * a).sum();
+            if (norm - 1.0).abs() > BASIS_FILE_TOLERANCE || norm.is_nan() {
+                return Err(named(format!(
+                    "column {j} has mass norm phi^T A phi = {norm:e}, not 1, on {}: give the \
+                     eigenvectors `tofu basis` wrote for this mesh (barycentric mass)",
+                    self.path.display()
+                )));
+            }
+            if j + 1 < k {
+                let next = vectors.col(j + 1);
+                let dot: f64 = phi
+                    .iter()
+                    .zip(next.iter())
+                    .zip(&mass)
+                    .map(|((p, q), a)| p * q * a)
+                    .sum();
+                if dot.abs() > BASIS_FILE_TOLERANCE || dot.is_nan() {
+                    return Err(named(format!(
+                        "columns {j} and {} are not mass-orthogonal (phi^T A psi = {dot:e}) on {}",
+                        j + 1,
+                        self.path.display()
+                    )));
+                }
+            }
+            let mut wphi = 0.0;
+            for c in 0..n {
+                let pc = phi[c];
+                for (r, x) in w.row_idx_of_col(c).zip(w.val_of_col(c).iter()) {
+                    wphi += phi[r] * x * pc;
+                }
+            }
+            eigenvalues.push(wphi);
+        }
+        let top = eigenvalues.iter().fold(0.0f64, |a, l| a.max(l.abs()));
+        if let Some(j) = (1..k).find(|&j| eigenvalues[j] < eigenvalues[j - 1] - 1e-9 * top) {
+            return Err(named(format!(
+                "the eigenvalues are not ascending: column {j} has phi^T W phi = {:e} below \
+                 column {}'s {:e}",
+                eigenvalues[j],
+                j - 1,
+                eigenvalues[j - 1]
+            )));
+        }
+        self.basis = Some(Eigenbasis {
+            eigenvalues,
+            vectors,
+            mass,
+        });
+        self.basis_file = Some(file.to_path_buf());
+        Ok(())
     }
 
     /// Number of vertices.
@@ -174,6 +266,14 @@ impl Shape {
     /// As [`eigenbasis`].
     pub fn basis(&mut self, k: usize, option: &str) -> Result<&Eigenbasis, CliError> {
         let have = self.basis.as_ref().map_or(0, |b| b.k());
+        if let (Some(file), true) = (&self.basis_file, have < k) {
+            return Err(CliError::new(format!(
+                "--basis {}: holds {have} eigenvectors, but {option} {k} needs at least {k}; write them with \
+                 `tofu basis {} -k {k}`",
+                file.display(),
+                self.path.display()
+            )));
+        }
         if have < k || k == 0 {
             let start = Instant::now();
             let b = eigenbasis(&self.path, &self.mesh, k, option, &EigenOptions::default())?;

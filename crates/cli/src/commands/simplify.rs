@@ -1,4 +1,5 @@
-//! `tofu simplify MESH (--function FILE | --hks T) [--keep 1] [-k 40] -o OUT.txt [--render FILE.png]`.
+//! `tofu simplify MESH (--function FILE | --hks T) [--keep 1] [-k 40] [--basis FILE] -o OUT.txt
+//! [--render FILE.png]`.
 
 use super::describe_diagram;
 use crate::error::CliError;
@@ -22,6 +23,11 @@ pub struct Args {
     /// Number of eigenfunctions the function is optimised in.
     #[arg(short, default_value_t = 40)]
     k: usize,
+    /// Eigenvectors to optimise in, as `tofu basis MESH -k K -o FILE` writes them (at least -k
+    /// columns; the HKS's --hks-k too), instead of computing them: on large meshes the basis is
+    /// most of the time.
+    #[arg(long, value_name = "FILE")]
+    basis: Option<PathBuf>,
     /// Maximum number of L-BFGS iterations.
     #[arg(long, default_value_t = 1000)]
     max_iter: usize,
@@ -48,9 +54,14 @@ pub fn run(a: Args) -> Result<(), CliError> {
         .flatten()
         .chain(diagrams.iter().flat_map(|d| d.iter().cloned()))
         .collect::<Vec<_>>();
-    let inputs = std::iter::once(a.mesh.as_path()).chain(a.function.file());
+    let inputs = std::iter::once(a.mesh.as_path())
+        .chain(a.function.file())
+        .chain(a.basis.as_deref());
     let mut out = outputs(inputs, declared.iter().map(|p| p.as_path()))?;
     let mut shape = Shape::load(&a.mesh)?;
+    if let Some(file) = &a.basis {
+        shape.use_basis_file(file)?;
+    }
     let f = shape.function(&spec, a.function.hks_k)?;
     let mut options = SimplifyOptions {
         keep: a.keep,
