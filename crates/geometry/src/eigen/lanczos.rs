@@ -18,9 +18,18 @@ use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use faer::{Accum, Conj, Mat, MatMut, MatRef, Par, Side};
 use rayon::prelude::*;
 
-/// Columns solved together by one task: a fixed grouping, so results do not depend on the number
-/// of threads.
-const SOLVE_GROUP: usize = 2;
+/// Columns of a Lanczos block solved together by one task: a fixed grouping, so results do not
+/// depend on the number of threads. One supernodal solve streams the whole factor once (twice:
+/// forward and backward) whatever its number of right-hand sides, so wider groups cost less per
+/// column; two groups of a block of [`BLOCK`] keep two threads busy.
+const SOLVE_GROUP: usize = BLOCK / 2;
+
+/// Columns solved together by one task in [`refine`] (`k` right-hand sides at once).
+const REFINE_GROUP: usize = 8;
+
+/// Rows per sub-chunk of the fused Gram-Schmidt pass ([`reorthogonalize`]): a sub-chunk of the
+/// basis is read from memory once for its update and its second Gram product.
+const SUB_CHUNK: usize = 256;
 
 /// Maximum number of refinement steps ([`refine`]) per convergence check.
 const REFINE_STEPS: usize = 3;
@@ -69,7 +78,9 @@ fn shifted_matrix(
     )
 }
 
-/// A sequential sparse `LL^T` factorisation (AMD ordering).
+/// A sequential sparse `LL^T` factorisation, ordered by [`super::ordering::nested_dissection`] or
+/// by faer's AMD, whichever symbolic factor stores fewer entries (ties: nested dissection). The two
+/// symbolic analyses cost `O(nnz(W) log n)` and `O(nnz(L))`, little beside the numeric factorisation.
 struct Factor {
     symbolic: SymbolicCholesky<usize>,
     values: Vec<f64>,
@@ -77,13 +88,22 @@ struct Factor {
 
 impl Factor {
     fn new(m: &SparseColMat<usize, f64>, sigma: f64) -> Result<Factor, GeometryError> {
-        let symbolic = factorize_symbolic_cholesky(
-            m.symbolic(),
-            Side::Lower,
-            SymmetricOrdering::Amd,
-            Default::default(),
-        )
-        .map_err(|e| GeometryError::Numerical(format!("symbolic Cholesky failed: {e:?}")))?;
+        let n = m.nrows();
+        let fwd = super::ordering::nested_dissection(m.symbolic());
+        let inv = super::ordering::inverse_permutation(&fwd);
+        let analyse = |ordering| {
+            factorize_symbolic_cholesky(m.symbolic(), Side::Lower, ordering, Default::default())
+                .map_err(|e| GeometryError::Numerical(format!("symbolic Cholesky failed: {e:?}")))
+        };
+        let nd = analyse(SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(
+            &fwd, &inv, n,
+        )))?;
+        let amd = analyse(SymmetricOrdering::Amd)?;
+        let symbolic = if amd.len_val() < nd.len_val() {
+            amd
+        } else {
+            nd
+        };
         let values =
             crate::cholesky::numeric_llt(&symbolic, m.as_ref(), Par::Seq).map_err(|e| {
                 GeometryError::Numerical(format!(
@@ -94,9 +114,9 @@ impl Factor {
         Ok(Factor { symbolic, values })
     }
 
-    /// `x <- (W - sigma A)^{-1} x`, column groups in parallel, each sequential.
-    fn solve_in_place(&self, x: MatMut<'_, f64>) {
-        x.par_col_chunks_mut(SOLVE_GROUP).for_each(|c| {
+    /// `x <- (W - sigma A)^{-1} x`, groups of `group` columns in parallel, each sequential.
+    fn solve_in_place(&self, x: MatMut<'_, f64>, group: usize) {
+        x.par_col_chunks_mut(group).for_each(|c| {
             let mut buf = MemBuffer::new(
                 self.symbolic
                     .solve_in_place_scratch::<f64>(c.ncols(), Par::Seq),
@@ -161,17 +181,169 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// Two passes of classical Gram-Schmidt of `x` against the orthonormal `basis`; returns the
 /// accumulated coefficients `basis^T x_original`.
+///
+/// The first pass's update and the second pass's Gram product are fused by row sub-chunks of
+/// [`SUB_CHUNK`] rows (the sub-chunk of `basis` is still in cache for the product), so `basis` is
+/// streamed from memory three times instead of four; partial sums are per [`CHUNK`] rows, summed in
+/// chunk order, as in [`gram`].
 fn reorthogonalize(mut x: MatMut<'_, f64>, basis: MatRef<'_, f64>) -> Mat<f64> {
     let mut coef = gram(basis, x.rb());
-    chunked_mul(x.rb_mut(), Accum::Add, basis, coef.as_ref(), -1.0);
-    let c2 = gram(basis, x.rb());
-    chunked_mul(x.rb_mut(), Accum::Add, basis, c2.as_ref(), -1.0);
+    let c2 = update_and_gram(x.rb_mut(), basis, coef.as_ref());
+    x.rb_mut()
+        .par_row_chunks_mut(CHUNK)
+        .zip(basis.par_row_chunks(CHUNK))
+        .for_each(|(xc, bc)| subtract_product(xc, bc, c2.as_ref()));
     for c in 0..coef.ncols() {
         for r in 0..coef.nrows() {
             coef[(r, c)] += c2[(r, c)];
         }
     }
     coef
+}
+
+/// `x <- x - basis coef`, then returns `basis^T x` (the new `x`), by [`CHUNK`] rows in parallel,
+/// each chunk processed by [`SUB_CHUNK`] rows and summed in chunk order.
+fn update_and_gram(x: MatMut<'_, f64>, basis: MatRef<'_, f64>, coef: MatRef<'_, f64>) -> Mat<f64> {
+    let (p, q) = (basis.ncols(), x.ncols());
+    let parts: Vec<Mat<f64>> = x
+        .par_row_chunks_mut(CHUNK)
+        .zip(basis.par_row_chunks(CHUNK))
+        .map(|(mut xc, bc)| {
+            let mut g = Mat::<f64>::zeros(p, q);
+            let rows = xc.nrows();
+            let mut r0 = 0;
+            while r0 < rows {
+                let len = SUB_CHUNK.min(rows - r0);
+                let bs = bc.subrows(r0, len);
+                let mut xs = xc.rb_mut().subrows_mut(r0, len);
+                subtract_product(xs.rb_mut(), bs, coef);
+                matmul(
+                    g.as_mut(),
+                    Accum::Add,
+                    bs.transpose(),
+                    xs.rb(),
+                    1.0,
+                    Par::Seq,
+                );
+                r0 += len;
+            }
+            g
+        })
+        .collect();
+    let mut out = Mat::<f64>::zeros(p, q);
+    for g in &parts {
+        for c in 0..q {
+            for r in 0..p {
+                out[(r, c)] += g[(r, c)];
+            }
+        }
+    }
+    out
+}
+
+/// `x <- x - v s` for one row chunk, sequential. For `x` of [`BLOCK`] columns (the Lanczos
+/// block) a hand-written kernel: `x` is copied to a row-major buffer and updated by four columns of
+/// `v` at a time, so `v` is read once, as contiguous column streams (faer's general kernel is
+/// slower for this tall-skinny shape); other widths use faer's `matmul`.
+fn subtract_product(mut x: MatMut<'_, f64>, v: MatRef<'_, f64>, s: MatRef<'_, f64>) {
+    const Q: usize = BLOCK;
+    let (rows, p) = (x.nrows(), v.ncols());
+    if x.ncols() != Q || v.row_stride() != 1 {
+        matmul(x, Accum::Add, v, s, -1.0, Par::Seq);
+        return;
+    }
+    let mut xr = vec![0.0f64; rows * Q];
+    for c in 0..Q {
+        for (i, xi) in x.rb().col(c).iter().enumerate() {
+            xr[i * Q + c] = *xi;
+        }
+    }
+    let col = |r: usize| -> &[f64] {
+        v.col(r)
+            .try_as_col_major()
+            .expect("unit row stride")
+            .as_slice()
+    };
+    let mut r = 0;
+    while r + 4 <= p {
+        let (c0, c1, c2, c3) = (col(r), col(r + 1), col(r + 2), col(r + 3));
+        let sr: [[f64; Q]; 4] = std::array::from_fn(|q| std::array::from_fn(|c| s[(r + q, c)]));
+        for (i, xi) in xr.chunks_exact_mut(Q).enumerate() {
+            let (a0, a1, a2, a3) = (c0[i], c1[i], c2[i], c3[i]);
+            for c in 0..Q {
+                xi[c] -= a0 * sr[0][c] + a1 * sr[1][c] + a2 * sr[2][c] + a3 * sr[3][c];
+            }
+        }
+        r += 4;
+    }
+    while r < p {
+        let c0 = col(r);
+        let sr: [f64; Q] = std::array::from_fn(|c| s[(r, c)]);
+        for (i, xi) in xr.chunks_exact_mut(Q).enumerate() {
+            for c in 0..Q {
+                xi[c] -= c0[i] * sr[c];
+            }
+        }
+        r += 1;
+    }
+    for c in 0..Q {
+        for (i, xi) in x.rb_mut().col_mut(c).iter_mut().enumerate() {
+            *xi = xr[i * Q + c];
+        }
+    }
+}
+
+/// `x <- x s` in place (`x` is `n x p`, `s` is `p x q` with `q <= p`; the first `q` columns of `x`
+/// receive the product, the others are left as they are), by [`CHUNK`] rows in parallel with one
+/// chunk-sized temporary per task: no `n x q` allocation. The arithmetic is that of
+/// [`chunked_mul`] into a new matrix.
+fn transform_in_place(x: MatMut<'_, f64>, s: MatRef<'_, f64>) {
+    let q = s.ncols();
+    x.par_row_chunks_mut(CHUNK).for_each(|xc| {
+        let mut t = Mat::<f64>::zeros(xc.nrows(), q);
+        matmul(
+            t.as_mut(),
+            Accum::Replace,
+            xc.rb().subcols(0, s.nrows()),
+            s,
+            1.0,
+            Par::Seq,
+        );
+        xc.subcols_mut(0, q).copy_from(&t);
+    });
+}
+
+/// `a^T diag(scale) b`, row chunks in parallel (one scaled chunk of `a` at a time), summed in
+/// chunk order.
+fn gram_scaled(a: MatRef<'_, f64>, b: MatRef<'_, f64>, scale: &[f64]) -> Mat<f64> {
+    let (p, q) = (a.ncols(), b.ncols());
+    let parts: Vec<Mat<f64>> = a
+        .par_row_chunks(CHUNK)
+        .zip(b.par_row_chunks(CHUNK))
+        .zip(scale.par_chunks(CHUNK))
+        .map(|((ac, bc), sc)| {
+            let sa = Mat::from_fn(ac.nrows(), p, |i, c| sc[i] * ac[(i, c)]);
+            let mut g = Mat::<f64>::zeros(p, q);
+            matmul(
+                g.as_mut(),
+                Accum::Replace,
+                sa.transpose(),
+                bc,
+                1.0,
+                Par::Seq,
+            );
+            g
+        })
+        .collect();
+    let mut out = Mat::<f64>::zeros(p, q);
+    for g in &parts {
+        for c in 0..q {
+            for r in 0..p {
+                out[(r, c)] += g[(r, c)];
+            }
+        }
+    }
+    out
 }
 
 /// Orthonormalises the columns of `x` (already orthogonal to `basis`) in place and returns the
@@ -240,7 +412,9 @@ fn orthonormalize_block(
 /// `X^T W X c = lambda X^T A X c` solved through `G^{-1/2}` (`G = X^T A X ~ I`). Besides one more
 /// step of convergence, this removes the unstructured rounding noise that the Krylov arithmetic
 /// leaves in the Ritz vectors (noise that `W` amplifies by `max W_ii / A_ii`): the new vectors come
-/// out of a backward-stable solve and an almost diagonal recombination. Cost: `k` solves, `O(n k^2)`.
+/// out of a backward-stable solve and an almost diagonal recombination. Cost: `k` solves (in groups
+/// of [`REFINE_GROUP`]), `O(n k^2)`; memory: the `n x k` result and one `n x REFINE_GROUP` block
+/// of `W X` at a time.
 fn refine(
     w: &SparseColMat<usize, f64>,
     mass: &[f64],
@@ -249,30 +423,44 @@ fn refine(
 ) -> Result<Mat<f64>, GeometryError> {
     let (n, k) = (phi.nrows(), phi.ncols());
     let mut x = Mat::from_fn(n, k, |i, c| mass[i] * phi[(i, c)]);
-    factor.solve_in_place(x.as_mut());
-    for c in 0..k {
+    factor.solve_in_place(x.as_mut(), REFINE_GROUP);
+    x.par_col_chunks_mut(1).for_each(|mut c| {
         let nrm = (0..n)
-            .map(|i| mass[i] * x[(i, c)] * x[(i, c)])
+            .map(|i| mass[i] * c[(i, 0)] * c[(i, 0)])
             .sum::<f64>()
             .sqrt();
         for i in 0..n {
-            x[(i, c)] /= nrm;
+            c[(i, 0)] /= nrm;
         }
+    });
+    let g = gram_scaled(x.as_ref(), x.as_ref(), mass);
+    // X^T W X by blocks of columns of W X.
+    let mut kk = Mat::<f64>::zeros(k, k);
+    let mut wx = Mat::<f64>::zeros(n, REFINE_GROUP.min(k));
+    let mut c0 = 0;
+    while c0 < k {
+        let len = REFINE_GROUP.min(k - c0);
+        let xb = x.as_ref().subcols(c0, len);
+        let mut wb = wx.as_mut().subcols_mut(0, len);
+        wb.rb_mut()
+            .par_col_chunks_mut(1)
+            .enumerate()
+            .for_each(|(c, mut out)| {
+                let xc: Vec<f64> = xb.col(c).iter().copied().collect();
+                let mut y = vec![0.0; n];
+                sym_matvec(w, &xc, &mut y);
+                for (i, v) in y.into_iter().enumerate() {
+                    out[(i, 0)] = v;
+                }
+            });
+        let part = gram(x.as_ref(), wb.rb());
+        kk.subcols_mut(c0, len).copy_from(&part);
+        c0 += len;
     }
-    let ax = Mat::from_fn(n, k, |i, c| mass[i] * x[(i, c)]);
-    let cols: Vec<Vec<f64>> = (0..k)
-        .into_par_iter()
-        .map(|c| {
-            let xc: Vec<f64> = (0..n).map(|i| x[(i, c)]).collect();
-            let mut y = vec![0.0; n];
-            sym_matvec(w, &xc, &mut y);
-            y
-        })
-        .collect();
-    let wx = Mat::from_fn(n, k, |i, c| cols[c][i]);
+    drop(wx);
     let sym = |m: Mat<f64>| Mat::from_fn(k, k, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]));
-    let g = sym(gram(x.as_ref(), ax.as_ref()));
-    let kk = sym(gram(x.as_ref(), wx.as_ref()));
+    let g = sym(g);
+    let kk = sym(kk);
     let (gd, gq) = dense_symmetric_eigen(g.as_ref())?;
     if !(gd[0] > 1e-8) {
         return Err(GeometryError::Numerical(format!(
@@ -288,14 +476,14 @@ fn refine(
     let t = sym(&ginv_half * &kk * &ginv_half);
     let (_, u) = dense_symmetric_eigen(t.as_ref())?;
     let coef = &ginv_half * &u;
-    let mut out = Mat::<f64>::zeros(n, k);
-    chunked_mul(out.as_mut(), Accum::Replace, x.as_ref(), coef.as_ref(), 1.0);
-    Ok(out)
+    transform_in_place(x.as_mut(), coef.as_ref());
+    Ok(x)
 }
 
 /// The `k` smallest eigenpairs of `W phi = lambda A phi` by block thick-restart Lanczos on the
 /// shift-invert operator, whatever `n` (the parent module describes the method and guarantees).
-/// Memory `O(n m)` with `m = max(2k + 2 BLOCK, k + 4 BLOCK)` (capped by `MEMORY_BUDGET`); time: one sparse
+/// Memory `O(n m)` with `m = max(2k + 2 BLOCK, k + 4 BLOCK)` (capped by `MEMORY_BUDGET`; the parent
+/// module itemises it); time: one sparse
 /// factorisation, about `m + restarts (m - k) / 2` solves and `O(n m^2)` per restart cycle.
 ///
 /// # Errors
@@ -334,7 +522,7 @@ pub fn lanczos_eigenpairs(
                 x[(i, c)] = d[i] * q[(i, c)];
             }
         }
-        factor.solve_in_place(x.as_mut());
+        factor.solve_in_place(x.as_mut(), SOLVE_GROUP);
         for c in 0..q.ncols() {
             for i in 0..n {
                 x[(i, c)] *= d[i];
@@ -452,7 +640,13 @@ pub fn lanczos_eigenpairs(
                 sk.as_ref(),
                 1.0,
             );
-            let phi = Mat::from_fn(n, k, |i, c| y[(i, c)] * dinv[i]);
+            // phi = D^{-1} y, in place.
+            y.par_col_chunks_mut(1).for_each(|mut c| {
+                for (i, di) in dinv.iter().enumerate() {
+                    c[(i, 0)] *= di;
+                }
+            });
+            let phi = y;
             let worst_of = |r: &[f64]| {
                 r.iter().fold(
                     0.0f64,
@@ -461,28 +655,28 @@ pub fn lanczos_eigenpairs(
             };
             // Up to REFINE_STEPS refinements while they keep halving the worst residual.
             // A failed refinement (dependent iterated basis) falls back to the Ritz vectors.
-            let mut phi = refine(w, mass, &factor, phi.as_ref()).unwrap_or(phi);
-            let mut checked = check_pairs(w, mass, phi.clone(), options.tolerance);
+            // At most two n x k matrices (the current and the next candidates) live at once.
+            let phi = refine(w, mass, &factor, phi.as_ref()).unwrap_or(phi);
+            let mut checked = check_pairs(w, mass, phi, options.tolerance);
             let mut worst = worst_of(&checked.ratios);
             for _ in 1..REFINE_STEPS {
                 if worst <= 1.0 {
                     break;
                 }
-                let Ok(next) = refine(w, mass, &factor, phi.as_ref()) else {
+                let Ok(next) = refine(w, mass, &factor, checked.vectors.as_ref()) else {
                     break;
                 };
-                let next_checked = check_pairs(w, mass, next.clone(), options.tolerance);
+                let next_checked = check_pairs(w, mass, next, options.tolerance);
                 let next_worst = worst_of(&next_checked.ratios);
-                if next_worst > 0.5 * worst {
-                    if next_worst < worst {
-                        checked = next_checked;
-                        worst = next_worst;
-                    }
+                let better = next_worst < worst;
+                let halved = next_worst <= 0.5 * worst;
+                if better {
+                    checked = next_checked;
+                    worst = next_worst;
+                }
+                if !halved {
                     break;
                 }
-                phi = next;
-                checked = next_checked;
-                worst = next_worst;
             }
             let hard_ok = worst_of(&checked.hard) <= 1.0;
             // Stagnation: the true residuals stopped improving since the previous check.
@@ -506,17 +700,10 @@ pub fn lanczos_eigenpairs(
         }
 
         // Thick restart with the `keep` best Ritz vectors and the residual block.
+        // In place, by row chunks (V[:, ..keep] = V[:, ..j] S): no n x keep copy.
         let sp = Mat::from_fn(j, keep, |r, c| s[(r, desc[c])]);
-        let mut kept = Mat::<f64>::zeros(n, keep);
-        chunked_mul(
-            kept.as_mut(),
-            Accum::Replace,
-            v.subcols(0, j),
-            sp.as_ref(),
-            1.0,
-        );
+        transform_in_place(v.subcols_mut(0, j), sp.as_ref());
         let residual_block = v.subcols(j, b).to_owned();
-        v.subcols_mut(0, keep).copy_from(&kept);
         v.subcols_mut(keep, b).copy_from(&residual_block);
         let couplings: Vec<Vec<f64>> = desc[..keep].iter().map(|&i| coupling(i)).collect();
         h.fill(0.0);
@@ -549,6 +736,55 @@ mod tests {
         chunked_mul(x.as_mut(), Accum::Add, a.as_ref(), s.as_ref(), -1.0);
         let plain = &b - &a * &s;
         assert!((&x - &plain).norm_max() <= 1e-12 * plain.norm_max());
+    }
+
+    #[test]
+    fn fused_and_hand_written_kernels_match_plain_products() {
+        let n = CHUNK + 3 * SUB_CHUNK + 5;
+        let v = Mat::from_fn(n, 13, |i, j| ((i * 3 + j * 7) % 17) as f64 * 0.1 - 0.8);
+        for q in [BLOCK, 3] {
+            let x = Mat::from_fn(n, q, |i, j| ((i * 5 + j * 11) % 19) as f64 * 0.1);
+            let s = Mat::from_fn(13, q, |i, j| (i as f64 - 2.0 * j as f64) * 0.01);
+            let plain = &x - &v * &s;
+            let mut y = x.clone();
+            subtract_product(y.as_mut(), v.as_ref(), s.as_ref());
+            assert!(
+                (&y - &plain).norm_max() <= 1e-12 * plain.norm_max(),
+                "q = {q}"
+            );
+            let mut z = x.clone();
+            let g = update_and_gram(z.as_mut(), v.as_ref(), s.as_ref());
+            assert!((&z - &plain).norm_max() <= 1e-12 * plain.norm_max());
+            let gp = v.transpose() * &plain;
+            assert!((&g - &gp).norm_max() <= 1e-10 * gp.norm_max());
+        }
+        // Reorthogonalisation leaves x orthogonal to an orthonormal basis.
+        let mut basis = v.clone();
+        let reference: Vec<f64> = (0..13).map(|c| v.col(c).norm_l2()).collect();
+        let empty = Mat::<f64>::zeros(n, 0);
+        orthonormalize_block(
+            basis.as_mut(),
+            empty.as_ref(),
+            &reference,
+            &mut SplitMix64(2),
+        );
+        let mut x = Mat::from_fn(n, BLOCK, |i, j| ((i * 5 + j * 11) % 19) as f64 * 0.1);
+        let x0 = x.clone();
+        let coef = reorthogonalize(x.as_mut(), basis.as_ref());
+        assert!((basis.transpose() * &x).norm_max() <= 1e-12 * x0.norm_max());
+        assert!((&x + &basis * &coef - &x0).norm_max() <= 1e-12 * x0.norm_max());
+        // In-place transform and the scaled Gram product.
+        let s = Mat::from_fn(13, 9, |i, j| ((i + 3 * j) % 5) as f64 - 2.0);
+        let mut t = v.clone();
+        transform_in_place(t.as_mut(), s.as_ref());
+        let plain = &v * &s;
+        assert!((t.subcols(0, 9) - &plain).norm_max() <= 1e-12 * plain.norm_max());
+        assert_eq!(t.subcols(9, 4), v.subcols(9, 4));
+        let scale: Vec<f64> = (0..n).map(|i| 1.0 + (i % 7) as f64).collect();
+        let sv = Mat::from_fn(n, 13, |i, j| scale[i] * v[(i, j)]);
+        let plain = v.transpose() * &sv;
+        let g = gram_scaled(v.as_ref(), v.as_ref(), &scale);
+        assert!((&g - &plain).norm_max() <= 1e-10 * plain.norm_max());
     }
 
     #[test]

@@ -6,7 +6,9 @@
 //! `C = D^{-1} W D^{-1}`, `phi = D^{-1} y`, so orthonormal `y` give mass-orthonormal `phi`
 //! (`Phi^T A Phi = I`). Its smallest eigenvalues are the largest of the shift-invert operator
 //! `(C - sigma I)^{-1} = D (W - sigma A)^{-1} D` (`sigma < 0`, so `W - sigma A` is positive definite),
-//! applied with one sparse Cholesky factorisation (faer's supernodal `LL^T` with its AMD ordering).
+//! applied with one sparse Cholesky factorisation (faer's supernodal `LL^T`, ordered by the graph
+//! nested dissection of [`ordering::nested_dissection`] or by faer's AMD, whichever symbolic factor
+//! stores fewer entries: nested dissection on large closed meshes, AMD on some small or thin ones).
 //!
 //! Meshes with at most [`DENSE_LIMIT`] vertices (or when the requested Krylov space would be a
 //! third of the whole space) use the dense solver [`dense_eigenpairs`]; the others the block
@@ -16,7 +18,9 @@
 //!   more than once (symmetric meshes have them: the icosphere's are 3- and 5-fold, a uv sphere's,
 //!   a torus's and a square grid's 2-fold); a block of 8 finds multiplicities up to 8, and solving 8
 //!   right-hand sides at once is cheaper per vector than one;
-//! * full reorthogonalisation (classical Gram-Schmidt applied twice) as blocked matrix products;
+//! * full reorthogonalisation (classical Gram-Schmidt applied twice) as blocked matrix products,
+//!   the first pass's update fused with the second pass's Gram product so that the basis is streamed
+//!   from memory three times per block instead of four;
 //! * Krylov dimension `m = max(2k + 2 BLOCK, k + 4 BLOCK)` (fewer if `n m` would exceed
 //!   [`MEMORY_BUDGET`] numbers, never below `k + 3 BLOCK`), so memory is `O(n m)`; when the space is full it is restarted
 //!   thickly (Wu and Simon 2000 / Stewart's Krylov-Schur, which coincide for symmetric matrices)
@@ -46,9 +50,18 @@
 //! unit area; 7k-vertex FAUST shapes in metres have `floor ~ 1e-11`.) Each eigenvector's
 //! sign is fixed: its first entry of magnitude at least half its largest is positive (so the first,
 //! constant, vector is positive). The output is the same for any number of threads: the sparse
-//! factorisation and solves run sequentially (solves of fixed column groups run in parallel), and
+//! factorisation and solves run sequentially (solves of fixed column groups run in parallel: half a
+//! block in the Lanczos steps, 8 columns in the refinement — one supernodal solve streams the whole
+//! factor whatever its number of right-hand sides, so wide groups are cheaper per column), and
 //! every parallel dense product splits rows into fixed chunks of [`CHUNK`] rows, each computed
 //! sequentially and summed in chunk order.
+//!
+//! # Memory
+//! Peak `8 (n (m + BLOCK) + 2 n k + nnz(L)) bytes` plus `O(nnz(W))`: the Krylov basis `n x (m + BLOCK)`,
+//! during a convergence check the Ritz vectors and one refined candidate (`n x k` each; the
+//! refinement builds `W X` by blocks of 8 columns and the sort, the restart and the recombinations
+//! work in place by row chunks), and the factor's stored entries `nnz(L)` (with nested dissection
+//! `O(n log n)` on mesh graphs). Nothing is `n x n` or grows faster than `n log n` in `n`.
 //!
 //! # Why hand-written
 //! faer 0.24's `partial_self_adjoint_eigen` (matrix-free Krylov-Schur) was slower over the same
@@ -61,6 +74,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod lanczos;
+pub mod ordering;
 
 use crate::laplacian::{cotangent_stiffness, lumped_mass, MassKind};
 use crate::{GeometryError, TriMesh};
@@ -497,18 +511,56 @@ pub(crate) fn check_pairs(
         .collect();
     let mut order: Vec<usize> = (0..k).collect();
     order.sort_by(|&a, &b| rq[a].total_cmp(&rq[b]).then(a.cmp(&b)));
-    let mut vectors = Mat::<f64>::zeros(n, k);
-    let mut eigenvalues = Vec::with_capacity(k);
-    for (dst, &src) in order.iter().enumerate() {
-        let col = phi.col(src);
-        let big = col.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        let first = col.iter().position(|x| x.abs() >= 0.5 * big).unwrap_or(0);
-        let sign = if col[first] < 0.0 { -1.0 } else { 1.0 };
-        for v in 0..n {
-            vectors[(v, dst)] = sign * col[v];
+    let eigenvalues: Vec<f64> = order.iter().map(|&src| rq[src]).collect();
+    // Reorder the columns in place (column `dst` receives column `order[dst]`), following the
+    // cycles of the permutation with one column of scratch: no second n x k matrix.
+    use faer::reborrow::IntoConst;
+    let mut vectors = phi;
+    let mut done = vec![false; k];
+    let mut tmp = vec![0.0; n];
+    for start in 0..k {
+        if done[start] || order[start] == start {
+            done[start] = true;
+            continue;
         }
-        eigenvalues.push(rq[src]);
+        for (t, x) in tmp.iter_mut().zip(vectors.col(start).iter()) {
+            *t = *x;
+        }
+        let mut dst = start;
+        loop {
+            done[dst] = true;
+            let src = order[dst];
+            if src == start {
+                for (x, t) in vectors.col_mut(dst).iter_mut().zip(&tmp) {
+                    *x = *t;
+                }
+                break;
+            }
+            let (mut d, s) = if dst < src {
+                let (a, b) = vectors.as_mut().split_at_col_mut(src);
+                (a.col_mut(dst), b.into_const().col(0))
+            } else {
+                let (a, b) = vectors.as_mut().split_at_col_mut(dst);
+                (b.col_mut(0), a.into_const().col(src))
+            };
+            d.copy_from(s);
+            dst = src;
+        }
     }
+    vectors.par_col_chunks_mut(1).for_each(|c| {
+        let col = c.col_mut(0);
+        let big = col.as_ref().iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let first = col
+            .as_ref()
+            .iter()
+            .position(|x| x.abs() >= 0.5 * big)
+            .unwrap_or(0);
+        if col[first] < 0.0 {
+            for x in col.iter_mut() {
+                *x = -*x;
+            }
+        }
+    });
     let res = relative_residuals(w, mass, &eigenvalues, &vectors);
     let floors: Vec<f64> = (0..k)
         .into_par_iter()
@@ -550,4 +602,44 @@ pub(crate) fn shift_for(options: &EigenOptions, area: f64) -> f64 {
     options
         .shift
         .unwrap_or(-1e-2 * 4.0 * std::f64::consts::PI / area)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::sparse::Triplet;
+
+    #[test]
+    fn check_pairs_sorts_in_place_and_fixes_signs() {
+        // W = diag(1..=n), A = I: the unit vector e_i is an eigenvector of eigenvalue i + 1.
+        let n = 10;
+        let t: Vec<Triplet<usize, usize, f64>> =
+            (0..n).map(|i| Triplet::new(i, i, (i + 1) as f64)).collect();
+        let w = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, &t).unwrap();
+        let mass = vec![1.0; n];
+        // Columns in an order of several cycles (and a fixed point), some with negative signs.
+        let perm = [3usize, 7, 1, 0, 9, 4, 2, 8, 6];
+        let phi = Mat::from_fn(n, perm.len(), |i, c| {
+            if i == perm[c] {
+                if c % 2 == 0 {
+                    -1.0
+                } else {
+                    1.0
+                }
+            } else {
+                0.0
+            }
+        });
+        let checked = check_pairs(&w, &mass, phi, 1e-10);
+        let mut sorted = perm.to_vec();
+        sorted.sort_unstable();
+        for (dst, &i) in sorted.iter().enumerate() {
+            assert_eq!(checked.eigenvalues[dst], (i + 1) as f64);
+            for v in 0..n {
+                let want = if v == i { 1.0 } else { 0.0 };
+                assert_eq!(checked.vectors[(v, dst)], want, "column {dst}, row {v}");
+            }
+        }
+        assert!(checked.ratios.iter().all(|&r| r <= 1.0));
+    }
 }
