@@ -12,6 +12,13 @@
 //! so it is one of the *candidates* `|x_{a_i} - x_{b_j}|`, `|y_{a_i} - y_{b_j}|`, `|b - d|/2`.
 //!
 //! # The search
+//! First a lower bound: every point needs a partner within `d_B`, its diagonal or a point of the
+//! other diagram, so `L = max_x min(|b - d| / 2, dist_∞(x, other diagram))` (one nearest-neighbour
+//! query per point in a 2-d tree, `O(N log N)`) is at most `d_B`, and it is itself a candidate.
+//! If the graph at threshold `L` has a perfect matching, `d_B = L` and the search ends after that
+//! one test; on diagrams of noisy or random functions it usually does, the distance being set by
+//! a single point far from everything. Otherwise `L` is the lower end of the search below.
+//!
 //! Candidates are never materialised: with the four coordinate arrays sorted, the candidates in an
 //! open interval `(lo, hi)` form, for each point, two contiguous runs of the other diagram's sorted
 //! coordinates, found by binary search (`O((n + m) log(n + m))` per count). While more than
@@ -22,7 +29,11 @@
 //! than the new threshold are dropped, the rest kept).
 //!
 //! # The feasibility test
-//! Hopcroft-Karp: each phase is a BFS from all free left vertices that builds the layered graph up to
+//! The matching kept from the previous test is first extended greedily to a maximal one (each
+//! free point of `A` takes a free point of `B` within `r` found in the 2-d tree, else its own
+//! diagonal copy; each free diagonal copy of `B` its point, else any free diagonal copy of `A`;
+//! `O(N log N)`), which leaves the phases only the few vertices a greedy choice blocked.
+//! Then Hopcroft-Karp: each phase is a BFS from all free left vertices that builds the layered graph up to
 //! the first layer holding a free right vertex, then a DFS that extracts a maximal set of
 //! vertex-disjoint shortest augmenting paths; `O(sqrt(n + m))` phases. Edges are never listed: the
 //! `B` neighbours of `a_i` come from a 2-d tree over `B` supporting "report and delete all alive
@@ -222,8 +233,18 @@ fn bottleneck_finite(pa: &[[f64; 2]], pb: &[[f64; 2]]) -> Vec<MatchPair> {
     debug_assert!(ok, "matching everything to the diagonal is always feasible");
     let mut best = matcher.mate_l.clone();
     if n > 0 && m > 0 {
-        let cands = Candidates::new(pa, pb, &matcher.da, &matcher.db);
+        // Every point needs a partner within d_B: the diagonal or its nearest neighbour in the
+        // other diagram. The largest such distance is a candidate and a lower bound; if it is
+        // feasible it is the distance.
+        let lb = lower_bound(pa, pb, &matcher.da, &matcher.db);
         let mut lo = f64::NEG_INFINITY;
+        if lb < hi {
+            if matcher.run(lb) {
+                return matcher.pairs(&matcher.mate_l);
+            }
+            lo = lb;
+        }
+        let cands = Candidates::new(pa, pb, &matcher.da, &matcher.db);
         let mut rng = SplitMix(0x005E_EDB0_771E_4EC4);
         let limit = 8 * (n + m) as u64 + 64;
         loop {
@@ -264,6 +285,31 @@ fn bottleneck_finite(pa: &[[f64; 2]], pb: &[[f64; 2]]) -> Vec<MatchPair> {
     }
     let _ = hi;
     matcher.pairs(&best)
+}
+
+/// `max_x min(dist_∞(x, Δ), dist_∞(x, other diagram))` over the points of both (non-empty)
+/// diagrams: no matching has all its pairs below it, and it is one of the candidate values
+/// (computed with the same expressions). `O(N log N)` with a 2-d tree per diagram.
+fn lower_bound(pa: &[[f64; 2]], pb: &[[f64; 2]], da: &[f64], db: &[f64]) -> f64 {
+    let lb_box = |c: [f64; 2], lo: [f64; 2], hi: [f64; 2]| {
+        let dx = (lo[0] - c[0]).max(c[0] - hi[0]).max(0.0);
+        let dy = (lo[1] - c[1]).max(c[1] - hi[1]).max(0.0);
+        dx.max(dy)
+    };
+    let mut best = 0.0f64;
+    let mut nn = Vec::new();
+    for (from, diag, to) in [(pa, da, pb), (pb, db, pa)] {
+        let tree = KdTree::new(to.iter().copied().enumerate().collect());
+        for (&x, &dx) in from.iter().zip(diag) {
+            if dx <= best {
+                continue;
+            }
+            tree.knn(x, 1, &linf, &lb_box, &mut nn);
+            let near = nn.first().map_or(f64::INFINITY, |&(dist, _)| dist);
+            best = best.max(dx.min(near));
+        }
+    }
+    best
 }
 
 /// Runs of candidate values inside an open interval.
@@ -490,8 +536,64 @@ impl<'a> Matcher<'a> {
                 self.mate_r[r] = NONE;
             }
         }
+        self.greedy(thr);
         while self.phase(thr) {}
         self.mate_l.iter().all(|&r| r != NONE)
+    }
+
+    /// Extend the matching greedily at threshold `thr` (to a maximal one, before the phases): every
+    /// free point of `A` takes a free point of `B` within `thr` if there is one, else its own
+    /// diagonal copy if it is close enough; every free diagonal copy of `B` takes its point if it
+    /// is free and close enough, else any free diagonal copy of `A`. `O(N log N)`.
+    fn greedy(&mut self, thr: f64) {
+        let (n, m) = (self.n, self.m);
+        self.tree.revive_all();
+        for j in 0..m {
+            if self.mate_r[j] != NONE {
+                self.tree.remove(self.pos_global[j]);
+            }
+        }
+        for i in 0..n {
+            if self.mate_l[i] != NONE {
+                continue;
+            }
+            let r = match self.metric {
+                None => self.tree.find_within_linf(self.pa[i], thr),
+                Some(g) => {
+                    let c = self.pa[i];
+                    self.tree
+                        .find_within(c, thr, &|x: [f64; 2]| g.dist(c, x) <= thr)
+                }
+            };
+            let r = match r {
+                Some(p) => {
+                    self.tree.remove(p);
+                    self.tree.ids[p]
+                }
+                None if self.da[i] <= thr && self.mate_r[m + i] == NONE => m + i,
+                None => continue,
+            };
+            self.mate_l[i] = r;
+            self.mate_r[r] = i;
+        }
+        let free: Vec<usize> = (0..n).filter(|&i| self.mate_r[m + i] == NONE).collect();
+        let mut free_diag = free.into_iter();
+        for j in 0..m {
+            let l = n + j;
+            if self.mate_l[l] != NONE {
+                continue;
+            }
+            let r = if self.mate_r[j] == NONE && self.db[j] <= thr {
+                j
+            } else {
+                match free_diag.next() {
+                    Some(i) => m + i,
+                    None => continue,
+                }
+            };
+            self.mate_l[l] = r;
+            self.mate_r[r] = l;
+        }
     }
 
     /// One Hopcroft-Karp phase; whether at least one augmenting path was found.
