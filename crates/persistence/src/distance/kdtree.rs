@@ -10,7 +10,8 @@
 //!   a caller-given ball inside that square (the `L_q` bottleneck),
 //! * find one alive point within L-infinity radius `r` (bottleneck DFS), or within such a ball,
 //! * the `k` nearest points in a caller-given metric (Wasserstein candidate edges),
-//! * a pruned traversal with a caller-given box predicate (Wasserstein optimality certificate).
+//! * a pruned traversal with a caller-given box predicate, near side first (Wasserstein optimality
+//!   certificate).
 //!
 //! Comparisons with `r` use the same floating-point expressions as the bottleneck candidate values
 //! (`|x - x'|`), and box pruning relies on the monotonicity of rounded subtraction, so a point is
@@ -158,7 +159,8 @@ impl KdTree {
         self.collect(mid + 1, hi, c, r, keep, out);
     }
 
-    /// Set the auxiliary values (indexed by position) whose subtree maxima [`KdTree::visit`] reports.
+    /// Set the auxiliary values (indexed by position) whose subtree maxima [`KdTree::visit_from`]
+    /// reports.
     pub fn set_aux(&mut self, vals: Vec<f64>, vals2: Vec<f64>) {
         let n = self.pts.len();
         self.aux = vec![f64::NEG_INFINITY; n];
@@ -167,23 +169,31 @@ impl KdTree {
     }
 
     /// Traverse the tree: `enter(bmin, bmax, aux_max, aux2_max)` returns whether to descend into a
-    /// subtree, `point(position)` is called for every point of an entered node. Requires
-    /// [`KdTree::set_aux`].
-    pub fn visit<E, P>(&self, enter: &mut E, point: &mut P)
+    /// subtree, `point(position)` is called for every point of an entered node; the child on
+    /// `c`'s side of each split is entered first, and the traversal stops as soon as `point`
+    /// returns `false`. Whether it ran to the end. Requires [`KdTree::set_aux`].
+    pub fn visit_from<E, P>(&self, c: [f64; 2], enter: &mut E, point: &mut P) -> bool
     where
         E: FnMut([f64; 2], [f64; 2], f64, f64) -> bool,
-        P: FnMut(usize),
+        P: FnMut(usize) -> bool,
     {
-        self.visit_rec(0, self.pts.len(), enter, point);
+        self.visit_from_rec(0, self.pts.len(), c, enter, point)
     }
 
-    fn visit_rec<E, P>(&self, lo: usize, hi: usize, enter: &mut E, point: &mut P)
+    fn visit_from_rec<E, P>(
+        &self,
+        lo: usize,
+        hi: usize,
+        c: [f64; 2],
+        enter: &mut E,
+        point: &mut P,
+    ) -> bool
     where
         E: FnMut([f64; 2], [f64; 2], f64, f64) -> bool,
-        P: FnMut(usize),
+        P: FnMut(usize) -> bool,
     {
         if lo >= hi {
-            return;
+            return true;
         }
         let mid = (lo + hi) / 2;
         if !enter(
@@ -192,11 +202,19 @@ impl KdTree {
             self.aux[mid],
             self.aux2[mid],
         ) {
-            return;
+            return true;
         }
-        point(mid);
-        self.visit_rec(lo, mid, enter, point);
-        self.visit_rec(mid + 1, hi, enter, point);
+        if !point(mid) {
+            return false;
+        }
+        let axis = split_axis(self.bmin[mid], self.bmax[mid]);
+        let (near, far) = if c[axis] <= self.pts[mid][axis] {
+            ((lo, mid), (mid + 1, hi))
+        } else {
+            ((mid + 1, hi), (lo, mid))
+        };
+        self.visit_from_rec(near.0, near.1, c, enter, point)
+            && self.visit_from_rec(far.0, far.1, c, enter, point)
     }
 
     /// The `k` nearest positions to `c` under `dist` (with `box_lb(bmin, bmax)` a lower bound of
