@@ -28,17 +28,16 @@
 //! 3. Certificate: the solver returns duals `u` (rows), `v` (columns, `v <= 0`, `v = 0` on free
 //!    columns) with `c'_ij - u_i - v_j >= 0` on the candidate edges and `= 0` on the matching. The dual
 //!    is checked on *every* pair of `E+` with a 2-d tree over `B` whose nodes carry the maxima of
-//!    `v_j + e_j` and of `e_j`. Per row, a branch and bound (the child on `a_i`'s side of each
-//!    split first) keeps the (at most 4) most violated pairs found so far: a subtree is skipped
-//!    when the `L_q` distance from `a_i` to its box bounds its reduced costs
-//!    `c_ij - u_i - (v_j + e_j)` from below by at least the 4th most violated reduced cost kept
-//!    (by `-τ` until 4 are kept), or rules out `c_ij < d_i + e_j`. A row whose dual is far off
-//!    (a persistent point sent to the diagonal by a too sparse graph) violates with every point
-//!    around it; enumerating those violations, instead of bounding them away once 4 are known,
-//!    made one pass quadratic on diagrams whose points are far from the diagonal. The pairs
-//!    found are added to the candidate set, and the solution is repaired
-//!    (step 4) until no pair is violated (this terminates: the candidate set grows every round and
-//!    is finite).
+//!    `v_j + e_j` and of `e_j`: a subtree is skipped when the `L_q` distance from `a_i` to its box
+//!    already rules out both `c_ij < u_i + v_j + e_j` and `c_ij < d_i + e_j`, and the child on
+//!    `a_i`'s side of each split is visited first. A row's search stops at its first 16 violated
+//!    pairs, and the (at most 4) most violated of them are added to the candidate set. (A row
+//!    whose dual is far off — a persistent point sent to the diagonal by a too sparse graph —
+//!    violates with every point around it: enumerating all its violations made one pass
+//!    quadratic on diagrams whose points are far from the diagonal, and adding the 4 most
+//!    violated of all of them, rather than of the nearest 16, needed more repair rounds there.)
+//!    Then the solution is repaired (step 4) until no pair is violated (this terminates: the
+//!    candidate set grows every round and is finite).
 //! 4. Warm start of the repair, keeping the duals: the rows that received violated edges are
 //!    unassigned and re-augmented by step 2 (any starting `u_i` is valid for a row's Dijkstra). Each
 //!    column they freed that stays free with `v_j < 0` (the one broken invariant) is repaired by a
@@ -96,7 +95,6 @@
 //! duals of the first sparse solve fail the certificate on most rows, and the repair rounds —
 //! each re-augmenting up to `n` rows by Dijkstra — dominate, over ten rounds at 90k points.
 
-use std::cell::Cell;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -112,6 +110,8 @@ const NONE: usize = usize::MAX;
 const DENSE_LIMIT: usize = 40_000;
 const K_NEIGHBOURS: usize = 16;
 const ADD_PER_ROW: usize = 4;
+/// The certificate stops searching a row after this many violated pairs (nearest first).
+const FOUND_PER_ROW: usize = 16;
 
 /// The first solve (at the scale of the largest distance to the diagonal) is kept when its optimal
 /// cost is at least this (`2^-20`) in that scale.
@@ -565,35 +565,32 @@ fn certify(
         let ui = sol.u[i];
         let di = d[i];
         found.clear();
-        // Only the (at most ADD_PER_ROW) most violated pairs of the row are added: a row whose
-        // dual is far off (a persistent point sent to the diagonal by a too sparse graph)
-        // violates with every point around it. They are found by a branch and bound: a subtree
-        // is skipped when its lower bound of the reduced cost is no lower than the worst pair
-        // kept (or -tol), or when none of its pairs can be in E+.
-        let bar = Cell::new(-tol);
+        // The search stops at the first FOUND_PER_ROW violated pairs, nearest first, and only
+        // the ADD_PER_ROW most violated of them are added: a row whose dual is far off (a
+        // persistent point sent to the diagonal by a too sparse graph) violates with every point
+        // around it, and enumerating them all made a pass quadratic.
         let mut enter = |lo: [f64; 2], hi: [f64; 2], max_beta: f64, max_e: f64| {
             let lb = g.pair_pow(g.box_dist(x, lo, hi)) * shrink;
-            lb - ui - max_beta < bar.get() && lb < di + max_e
+            lb < ui + max_beta - tol && lb < di + max_e
         };
         let mut point = |pos: usize| {
             let j = tree.ids[pos];
             let c = g.cost(x, pb[j]);
             let reduced = c - e[j] - ui - sol.v[j];
-            if c < di + e[j] && reduced < bar.get() {
-                let key = (reduced, j as u32);
-                let at =
-                    found.partition_point(|f| f.0.total_cmp(&key.0).then(f.1.cmp(&key.1)).is_lt());
-                found.insert(at, key);
-                found.truncate(ADD_PER_ROW);
-                if found.len() == ADD_PER_ROW {
-                    bar.set(found[ADD_PER_ROW - 1].0);
-                }
+            if c < di + e[j] && reduced < -tol {
+                found.push((reduced, j as u32));
             }
-            true
+            found.len() < FOUND_PER_ROW
         };
         tree.visit_from(x, &mut enter, &mut point);
         if found.is_empty() {
             continue;
+        }
+        if found.len() > ADD_PER_ROW {
+            found.select_nth_unstable_by(ADD_PER_ROW, |a, b| {
+                a.0.total_cmp(&b.0).then(a.1.cmp(&b.1))
+            });
+            found.truncate(ADD_PER_ROW);
         }
         let row = &mut edges[i];
         for &(_, j) in &found {
