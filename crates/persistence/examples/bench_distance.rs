@@ -1,8 +1,9 @@
 //! Benchmark of the exact diagram distances (driven by `bench/distance.py`).
 //!
-//! Usage: `bench_distance A.npy B.npy [REPETITIONS] [--bottleneck-only]`. Reads two diagrams (n x 2 and m x 2, float64,
-//! C order, rows `[birth, death]`) and prints one JSON object with, for each distance, the median
-//! wall-clock time in seconds over the repetitions (input already in memory) and its value:
+//! Usage: `bench_distance A.npy B.npy [REPETITIONS] [--bottleneck-only | --w2-only]`. Reads two
+//! diagrams (n x 2 and m x 2, float64, C order, rows `[birth, death]`) and prints one JSON object
+//! with, for each distance, the median wall-clock time in seconds over the repetitions (input
+//! already in memory) and its value (only the bottleneck distance or only W2 with the flags):
 //!
 //! * `bottleneck`: [`bottleneck()`] (L-infinity, exact);
 //! * `w2`: [`wasserstein()`] with order 2, internal_p 2 (`value` = distance, `cost` = its square);
@@ -60,6 +61,19 @@ fn main() -> Result<(), Box<dyn Error>> {
     };
     if reps == 0 {
         return Err("REPETITIONS must be positive".into());
+    }
+    if args.iter().any(|x| x == "--w2-only") {
+        let (t2, r2) = time_it(reps, || wasserstein(&a, &b, 2.0, 2.0));
+        let r2 = r2?;
+        println!(
+            "{{\"n_a\": {}, \"n_b\": {}, \"reps\": {reps}, \
+             \"w2\": {{\"time_s\": {t2:e}, \"value\": {:e}, \"cost\": {:e}}}}}",
+            a.len(),
+            b.len(),
+            r2.distance,
+            r2.cost
+        );
+        return Ok(());
     }
     let (tb, rb) = time_it(reps, || bottleneck(&a, &b));
     let rb = rb?;
