@@ -60,7 +60,10 @@
 //! *Geometry helps in bottleneck matching and related problems* (Algorithmica 2001) and Kerber,
 //! Morozov, Nigmetov, *Geometry helps to compare persistence diagrams* (ALENEX 2016, JEA 2017; its Hera
 //! library is what gudhi uses), with a static 2-d tree (`kdtree.rs`) for the range and
-//! nearest-neighbour queries. See [`bottleneck`](mod@bottleneck) and [`wasserstein`](mod@wasserstein)
+//! nearest-neighbour queries. The peers do not cover the large exact cases: gudhi's own exact
+//! bottleneck distance lists the candidate distances (quadratic memory: it runs out of memory on
+//! two diagrams of 90k points), and Hera's Wasserstein distance is an auction whose result is
+//! only within a relative error `delta` of the optimum. See [`bottleneck`](mod@bottleneck) and [`wasserstein`](mod@wasserstein)
 //! for the algorithms and their guarantees; [`reference`](mod@reference) holds brute-force versions for tests.
 
 pub mod bottleneck;
