@@ -22,6 +22,17 @@ Checks: ours equals gudhi exact bottleneck, Hera exact bottleneck and POT to 1e-
 Wasserstein lies in [ours (1 - 1e-9), ours (1 + delta)].
 
 Run: python bench/distance.py   (builds the example in release mode first)
+
+--large: instead, the two H0 diagrams (super-level, as `tofu persistence` computes them) of two
+i.i.d. random vertex functions (uniform, seeds 1 and 2, and standard normal, seeds 1 and 2; about
+93,500 points each) on the 655,362-vertex icosphere, written by the example `large_diagrams`
+(--large-kinds uniform,normal). Ours: the whole `tofu distance A.csv B.csv` process (bottleneck, and
+`--wasserstein 2 --ground 2`; wall clock and peak RSS from /usr/bin/time when available) and
+bench_distance in memory; peers as above on the same points with birth and death swapped (gudhi and
+Hera expect birth <= death; the swap is an isometry of every distance here): gudhi exact bottleneck,
+Hera exact bottleneck, Hera W2 with delta --large-delta (default 1e-6). Every run has the time
+limit --timeout; a peer that fails (gudhi's exact bottleneck runs out of memory at this size) is
+reported with its error. Checks as above.
 """
 
 import argparse
@@ -63,7 +74,12 @@ def peer_main(name, a_path, b_path):
     from gudhi.wasserstein import wasserstein_distance as pot_wasserstein
 
     X, Y = np.load(a_path), np.load(b_path)
+    # "hera W2 delta=D" (the --large case) carries its delta in its name.
+    delta = float(name.split("=")[1]) if name.startswith("hera W2 delta=") else DELTA
     calls = {
+        name if name.startswith("hera W2 delta=") else "-": lambda: gudhi.hera.wasserstein_distance(
+            X, Y, order=2, internal_p=2, delta=delta
+        ),
         "gudhi bottleneck e=0": lambda: gudhi.bottleneck_distance(X, Y, 0),
         "hera bottleneck delta=0": lambda: gudhi.hera.bottleneck_distance(X, Y, delta=0),
         "POT W2": lambda: pot_wasserstein(X, Y, order=2, internal_p=2),
@@ -89,6 +105,103 @@ def run_peer(name, a_path, b_path, timeout):
         return json.loads(out.stdout.strip().splitlines()[-1])
     except subprocess.TimeoutExpired:
         return None
+    except subprocess.CalledProcessError as e:
+        tail = (e.stderr or "").strip().splitlines()
+        return {"error": tail[-1] if tail else f"exit {e.returncode}"}
+
+
+def timed_process(cmd, timeout):
+    """Run cmd under /usr/bin/time -v if present: (stdout, wall s, peak RSS MiB or None), or None on timeout."""
+    have_time = os.path.exists("/usr/bin/time")
+    full = (["/usr/bin/time", "-v"] if have_time else []) + cmd
+    t = time.perf_counter()
+    try:
+        out = subprocess.run(full, capture_output=True, text=True, timeout=timeout, check=True)
+    except subprocess.TimeoutExpired:
+        return None
+    wall = time.perf_counter() - t
+    rss = None
+    for line in out.stderr.splitlines():
+        if "Maximum resident set size" in line:
+            rss = int(line.split()[-1]) / 1024.0
+    return out.stdout, wall, rss
+
+
+def large(args):
+    """The --large case: see the module docs."""
+    global DELTA
+    DELTA = args.large_delta
+    subprocess.run(
+        ["cargo", "build", "--release", "-q", "-p", "tofu-persistence",
+         "--example", "bench_distance", "--example", "large_diagrams"],
+        cwd=ROOT, check=True,
+    )
+    subprocess.run(["cargo", "build", "--release", "-q", "-p", "tofu"], cwd=ROOT, check=True)
+    target = os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target"))
+    bench = os.path.join(target, "release", "examples", "bench_distance")
+    make = os.path.join(target, "release", "examples", "large_diagrams")
+    tofu = os.path.join(target, "release", "tofu")
+    rows, failures = [], []
+    load = lambda: " ".join(f"{x:.2f}" for x in os.getloadavg())
+    with tempfile.TemporaryDirectory() as tmp:
+        for kind in args.large_kinds.split(","):
+            d = os.path.join(tmp, kind)
+            info = json.loads(subprocess.run([make, d, "8", kind], capture_output=True, text=True, check=True).stdout)
+            A, B = os.path.join(d, "a"), os.path.join(d, "b")
+            X, Y = np.load(A + ".npy"), np.load(B + ".npy")
+            sa, sb = os.path.join(d, "a_swapped.npy"), os.path.join(d, "b_swapped.npy")
+            np.save(sa, np.ascontiguousarray(X[:, ::-1]))
+            np.save(sb, np.ascontiguousarray(Y[:, ::-1]))
+            case = f"{kind} {info['n_a']}x{info['n_b']}"
+            for key, flags in [("bottleneck", []), ("w2", ["--wasserstein", "2", "--ground", "2"])]:
+                r = timed_process([tofu, "distance", A + ".csv", B + ".csv"] + flags, args.timeout)
+                if r is None:
+                    rows.append((case, f"ours {key} (tofu distance)", None, None, None, f"> {args.timeout:.0f} s", load()))
+                    ours = None
+                else:
+                    ours = float(r[0].split(":")[1])
+                    rss = f"{r[2]:.0f} MiB" if r[2] is not None else "-"
+                    rows.append((case, f"ours {key} (tofu distance)", r[1], ours, None, f"peak RSS {rss}", load()))
+                only = "--bottleneck-only" if key == "bottleneck" else "--w2-only"
+                r = timed_process([bench, A + ".npy", B + ".npy", "1", only], args.timeout)
+                if r is None:
+                    rows.append((case, f"ours {key} (in memory)", None, None, None, f"> {args.timeout:.0f} s", load()))
+                else:
+                    mem = json.loads(r[0])[key]
+                    if ours is not None and mem["value"] != ours:
+                        failures.append((case, key, "in memory vs process", mem["value"], ours))
+                    ours = mem["value"] if ours is None else ours
+                    rows.append((case, f"ours {key} (in memory)", mem["time_s"], mem["value"], None, "", load()))
+                peers = ([("gudhi bottleneck e=0", "exact"), ("hera bottleneck delta=0", "exact")] if key == "bottleneck"
+                         else [(f"hera W2 delta={DELTA:g}", "hera")])
+                for peer, check in peers:
+                    res = run_peer(peer, sa, sb, args.timeout)
+                    if res is None:
+                        rows.append((case, peer, None, None, ours, f"> {args.timeout:.0f} s", load()))
+                        continue
+                    if "error" in res:
+                        rows.append((case, peer, None, None, ours, "failed: " + res["error"][:60], load()))
+                        continue
+                    if ours is None:
+                        note = "ours not available"
+                    elif check == "exact":
+                        note = "equal" if close(res["value"], ours) else "MISMATCH"
+                    else:
+                        ok = ours * (1 - 1e-9) <= res["value"] <= ours * (1 + DELTA) + 1e-300
+                        note = "within delta" if ok else "MISMATCH"
+                    if note == "MISMATCH":
+                        failures.append((case, peer, ours, res["value"]))
+                    rows.append((case, peer, res["time_s"], res["value"], ours, note, load()))
+                print(f"done {case} {key}", file=sys.stderr, flush=True)
+    print(f"{'case':<22} {'run':<30} {'time s':>9} {'value':>22} {'ours':>22}  {'load avg':<15} note")
+    for case, run, t, v, ours, note, ld in rows:
+        t_s = f"{t:9.3f}" if t is not None else f"{'-':>9}"
+        v_s = f"{v:22.15g}" if v is not None else f"{'-':>22}"
+        o_s = f"{ours:22.15g}" if ours is not None else f"{'-':>22}"
+        print(f"{case:<22} {run:<30} {t_s} {v_s} {o_s}  {ld:<15} {note}")
+    if failures:
+        print("value mismatches:", failures, file=sys.stderr)
+        sys.exit(1)
 
 
 def close(x, y, rel=1e-9):
@@ -102,9 +215,15 @@ def main():
     ap.add_argument("--timeout", type=float, default=600.0)
     ap.add_argument("--pot-max", type=int, default=2000)
     ap.add_argument("--peer", nargs=3)
+    ap.add_argument("--large", action="store_true", help="the two 655k-sphere diagrams (see the module docs)")
+    ap.add_argument("--large-kinds", default="uniform,normal")
+    ap.add_argument("--large-delta", type=float, default=DELTA)
     args = ap.parse_args()
     if args.peer:
         peer_main(*args.peer)
+        return
+    if args.large:
+        large(args)
         return
     subprocess.run(
         ["cargo", "build", "--release", "-q", "-p", "tofu-persistence", "--example", "bench_distance"],
