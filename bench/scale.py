@@ -25,20 +25,20 @@ included); time is the stage's compute time measured inside the process (file re
   simplify     ours only: topological simplification (paper 7.1) of f in 40 eigenfunctions.
   zoomout      the pair: initial map from 5 corresponding landmarks (50 x 50), then ZoomOut 50 -> 100.
                ours: tofu_fmaps::zoomout::zoomout_refine; pyFM: refine.zoomout.zoomout_refine from
-               our initial map on the same unit-area bases (A2 given), final p2p included.
+               our initial map on the same unit-area bases (A2 given, n_jobs=-1), final p2p included.
   topo         ours only: the paper's topological refinement (7.4, default settings) of the
                initial map (shape 1's heat-method set-up excluded, reported apart).
 
 Every process has a time limit (--timeout, default 900 s): a stage over it is reported as such,
 and that peer is not run at larger sizes; with --predict a peer is not run where its time
 extrapolated from the smaller sizes (t0 (n / n0)^b, b the fitted exponent but at least 1) exceeds
-1.5 times the limit.
+1.5 times the limit (ours and peers alike; the process's wall time is extrapolated).
 Results go to bench/results/scale.json (merged with earlier runs, so stages can be re-run alone with
 --stages) and a Markdown table is printed: time and peak RSS per size, ours / peer, and the exponent
-b of a least-squares fit t ~ n^b over the sizes whose time is at least 0.05 s.
+b of a least-squares fit t ~ n^b over the sizes whose time is at least 1 ms.
 
 usage: python bench/scale.py [--sizes 10000,...] [--stages persistence,basis,...] [--timeout 900]
-                             [--no-peers] [--table-only]
+                             [--predict] [--no-peers] [--table-only] [--exe BENCH_SCALE]
 """
 
 import argparse
@@ -210,8 +210,8 @@ def peer_main(stage, d):
         ev, _ = sla.eigsh(W, k=K, M=A, sigma=sigma, which="LM")
         sec = time.time() - start
         ours_ev = np.load(os.path.join(b, "eigenvalues.npy"))
-        rel = float(np.max(np.abs(np.sort(ev) - ours_ev) / np.maximum(np.abs(ours_ev), 1e-8 * ours_ev[-1])))
-        return {"seconds": sec, "eigenvalue_rel_diff": rel}
+        rel = float(np.max(np.abs(np.sort(ev) - ours_ev)) / ours_ev[-1])
+        return {"seconds": sec, "eigenvalue_diff_over_max": rel}
     if stage == "descriptors":
         from pyFM.signatures.WKS_functions import auto_WKS
 
@@ -245,8 +245,10 @@ def peer_main(stage, d):
         _, vec2, mass2 = load_basis(d, "basis2")
         c0 = np.load(os.path.join(d, "out", "fmap0.npy"))
         start = time.time()
+        # n_jobs=-1: both cores for sklearn's nearest neighbours, as ours uses both (with its default
+        # n_jobs=None, one core, a trial 10k pair took 82 s against 289 s here, on a loaded machine).
         _, p2p = zoomout_refine(c0, vec1, vec2, nit=K - c0.shape[0], step=1, A2=sp.diags(mass2),
-                                return_p2p=True)
+                                return_p2p=True, n_jobs=-1)
         sec = time.time() - start
         ours_p2p = np.load(os.path.join(d, "out", "p2p.npy")).astype(np.int64)
         return {"seconds": sec, "exact": float(np.mean(p2p == np.arange(len(p2p)))),
@@ -257,7 +259,7 @@ def peer_main(stage, d):
 # ---------------------------------------------------------------- the table
 
 def fit_exponent(points):
-    pts = [(n, t) for n, t in points if t is not None and t >= 0.05]
+    pts = [(n, t) for n, t in points if t is not None and t >= 1e-3]
     if len(pts) < 2:
         return None
     xs = [math.log(n) for n, _ in pts]
@@ -306,9 +308,10 @@ def main():
     ap.add_argument("--timeout", type=float, default=900)
     ap.add_argument("--no-peers", action="store_true")
     ap.add_argument("--predict", action="store_true",
-                    help="skip a peer whose time, extrapolated from the smaller sizes with an exponent "
+                    help="skip a stage (ours or a peer) whose time, extrapolated from the smaller sizes with an exponent "
                          "of at least 1, exceeds 1.5 times the limit")
     ap.add_argument("--table-only", action="store_true")
+    ap.add_argument("--exe", help="a bench_scale binary built beforehand (default: build it here)")
     ap.add_argument("--work", default=os.path.join(tempfile.gettempdir(), "tofu-scale"))
     a = ap.parse_args()
     sizes = [int(s) for s in a.sizes.split(",")]
@@ -317,16 +320,23 @@ def main():
         if s not in STAGES:
             sys.exit(f"unknown stage '{s}' (stages: {', '.join(STAGES)})")
     results = json.load(open(RESULTS)) if os.path.exists(RESULTS) else {}
+    global EXE
+    if a.exe:
+        EXE = os.path.abspath(a.exe)
     if not a.table_only:
-        subprocess.run(["cargo", "build", "--release", "-q", "-p", "tofu-pipeline", "--example", "bench_scale"],
-                       cwd=ROOT, check=True)
+        if not a.exe:
+            subprocess.run(["cargo", "build", "--release", "-q", "-p", "tofu-pipeline", "--example", "bench_scale"],
+                           cwd=ROOT, check=True)
         os.makedirs(os.path.dirname(RESULTS), exist_ok=True)
         for n in sizes:
             d = prepare(a.work, n)
             have_basis = all(os.path.exists(os.path.join(d, b, "vectors.npy")) for b in ("basis1", "basis2"))
-            if "basis" in stages or not have_basis:
+            needs_basis = any(s in ("descriptors", "simplify", "zoomout", "topo") for s in stages)
+            if "basis" in stages or (needs_basis and not have_basis):
                 # Both shapes' bases (shape 2's only as an input of the pair stages).
                 for which, mesh in (("basis1", "a.ply"), ("basis2", "b.ply")):
+                    if which == "basis2" and have_basis:
+                        continue  # only an input of the pair stages, already there
                     cmd = [EXE, "basis", os.path.join(d, mesh), os.path.join(d, which), str(K)]
                     out, mib, wall, note = timed(cmd, a.timeout)
                     if which == "basis1" and ("basis" in stages or out is None):
@@ -336,8 +346,12 @@ def main():
             for stage in stages:
                 if stage == "basis":
                     continue
-                out, mib, wall, note = timed(ours(stage, d), a.timeout)
-                record(results, stage, "tofu", n, out, mib, wall, note)
+                predicted = predict(results, stage, "tofu", n, a)
+                if predicted:
+                    record(results, stage, "tofu", n, None, float("nan"), 0.0, predicted)
+                else:
+                    out, mib, wall, note = timed(ours(stage, d), a.timeout)
+                    record(results, stage, "tofu", n, out, mib, wall, note)
                 run_peer(results, stage, n, d, a)
             json.dump(results, open(RESULTS, "w"), indent=1, sort_keys=True)
     print(table(results, sizes))
@@ -353,21 +367,31 @@ def run_peer(results, stage, n, d, a):
         note = f"not run (over the limit at {min(smaller)})"
         record(results, stage, PEER[stage], n, None, float("nan"), 0.0, note)
         return
-    # Predicted from the smaller sizes of this run (t ~ n^b fitted, b at least 1): skip a peer
-    # that would certainly exceed the limit, and say so.
-    done = sorted((int(key.split("/")[2]), r["seconds"]) for key, r in results.items()
-                  if key.startswith(f"{stage}/{PEER[stage]}/") and r.get("seconds")
-                  and int(key.split("/")[2]) < n)
-    if done and a.predict:
-        b = max(fit_exponent(done) or 1.0, 1.0)
-        n0, t0 = done[-1]
-        predicted = t0 * (n / n0) ** b
-        if predicted > 1.5 * a.timeout:
-            note = f"not run (predicted {predicted:.0f} s)"
-            record(results, stage, PEER[stage], n, None, float("nan"), 0.0, note)
-            return
+    note = predict(results, stage, PEER[stage], n, a)
+    if note:
+        record(results, stage, PEER[stage], n, None, float("nan"), 0.0, note)
+        return
     out, mib, wall, note = timed(peer(stage, d), a.timeout)
     record(results, stage, PEER[stage], n, out, mib, wall, note)
+
+
+def predict(results, stage, who, n, a):
+    """With --predict, a note when the time of `who` at size n, extrapolated from its smaller
+    sizes (t ~ n^b fitted, b at least 1; wall time of the process, which includes its set-up),
+    exceeds 1.5 times the limit; None otherwise."""
+    if not a.predict:
+        return None
+    done = sorted((int(key.split("/")[2]), r["wall"]) for key, r in results.items()
+                  if key.startswith(f"{stage}/{who}/") and r.get("seconds")
+                  and int(key.split("/")[2]) < n)
+    if not done:
+        return None
+    b = max(fit_exponent(done) or 1.0, 1.0)
+    n0, t0 = done[-1]
+    predicted = t0 * (n / n0) ** b
+    if predicted > 1.5 * a.timeout:
+        return f"not run (predicted {predicted:.0f} s)"
+    return None
 
 
 def record(results, stage, who, n, out, mib, wall, note):

@@ -79,34 +79,43 @@ fn basis(a: &[String]) -> Res<String> {
     let m = mesh(&a[0])?;
     let k: usize = a[2].parse()?;
     let dir = Path::new(&a[1]);
+    // W for the peer first, freed before the solve, so that the peak is the solver's.
+    {
+        let w = cotangent_stiffness(&m);
+        let (mut r, mut c, mut v) = (Vec::new(), Vec::new(), Vec::new());
+        for j in 0..w.ncols() {
+            for (i, x) in w.row_idx_of_col(j).zip(w.val_of_col(j).iter()) {
+                r.push(i as f64);
+                c.push(j as f64);
+                v.push(*x);
+            }
+        }
+        write_npy(&dir.join("W_rows.npy"), &r, r.len(), None)?;
+        write_npy(&dir.join("W_cols.npy"), &c, c.len(), None)?;
+        write_npy(&dir.join("W_vals.npy"), &v, v.len(), None)?;
+    }
     let start = Instant::now();
     let b = laplace_beltrami_basis(&m, k, &EigenOptions::default())?;
     let seconds = start.elapsed().as_secs_f64();
     let (n, k) = (b.n(), b.k());
+    let Eigenbasis {
+        eigenvalues,
+        vectors,
+        mass,
+    } = b;
     let mut rows = vec![0.0; n * k];
     for j in 0..k {
-        for (i, x) in b.vectors.col(j).iter().enumerate() {
+        for (i, x) in vectors.col(j).iter().enumerate() {
             rows[i * k + j] = *x;
         }
     }
+    drop(vectors);
     write_npy(&dir.join("vectors.npy"), &rows, n, Some(k))?;
-    write_npy(&dir.join("eigenvalues.npy"), &b.eigenvalues, k, None)?;
-    write_npy(&dir.join("mass.npy"), &b.mass, n, None)?;
-    let w = cotangent_stiffness(&m);
-    let (mut r, mut c, mut v) = (Vec::new(), Vec::new(), Vec::new());
-    for j in 0..w.ncols() {
-        for (i, x) in w.row_idx_of_col(j).zip(w.val_of_col(j).iter()) {
-            r.push(i as f64);
-            c.push(j as f64);
-            v.push(*x);
-        }
-    }
-    write_npy(&dir.join("W_rows.npy"), &r, r.len(), None)?;
-    write_npy(&dir.join("W_cols.npy"), &c, c.len(), None)?;
-    write_npy(&dir.join("W_vals.npy"), &v, v.len(), None)?;
+    write_npy(&dir.join("eigenvalues.npy"), &eigenvalues, k, None)?;
+    write_npy(&dir.join("mass.npy"), &mass, n, None)?;
     Ok(format!(
         "{{\"seconds\": {seconds}, \"n\": {n}, \"k\": {k}, \"lambda_max\": {}}}",
-        b.eigenvalues[k - 1]
+        eigenvalues[k - 1]
     ))
 }
 
