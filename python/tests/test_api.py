@@ -96,15 +96,19 @@ def test_py_typed_marker():
 
 def test_long_calls_release_the_gil():
     """While laplace_beltrami runs in a thread, the main thread keeps running Python code: the
-    longest pause between two of its steps is a small part of the call's duration."""
-    V, F = uv_sphere(60, 80)  # 4,722 vertices: the Lanczos path, about a second
+    longest pause between two of its steps is a small part of one call's duration. The thread
+    repeats the call for at least a second, so that a fast machine still gives a span to measure
+    (a single call of about 0.2 s made the test depend on the host's speed)."""
+    V, F = uv_sphere(80, 110)  # 8,692 vertices: the Lanczos path
     done = threading.Event()
     seconds = []
 
     def work():
         t0 = time.perf_counter()
-        tofu_shapes.laplace_beltrami(V, F, 40)
-        seconds.append(time.perf_counter() - t0)
+        while not seconds or time.perf_counter() - t0 < 1.0:
+            t = time.perf_counter()
+            tofu_shapes.laplace_beltrami(V, F, 40)
+            seconds.append(time.perf_counter() - t)
         done.set()
 
     thread = threading.Thread(target=work)
@@ -117,5 +121,7 @@ def test_long_calls_release_the_gil():
         last = now
         np.sqrt(2.0)
     thread.join()
-    assert seconds[0] > 0.2, "the call was too short to tell"
-    assert longest < 0.5 * seconds[0], f"main thread stalled {longest:.3f} s of {seconds[0]:.3f} s"
+    shortest = min(seconds)
+    assert longest < 0.5 * shortest, (
+        f"main thread stalled {longest:.3f} s; the shortest of {len(seconds)} calls took {shortest:.3f} s"
+    )
