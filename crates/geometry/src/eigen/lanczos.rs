@@ -131,6 +131,20 @@ impl Factor {
     }
 }
 
+/// The sum of the `p x q` partial results of the row chunks, in chunk order (so that the result
+/// does not depend on the thread count).
+fn sum_in_order(parts: &[Mat<f64>], p: usize, q: usize) -> Mat<f64> {
+    let mut out = Mat::<f64>::zeros(p, q);
+    for g in parts {
+        for c in 0..q {
+            for r in 0..p {
+                out[(r, c)] += g[(r, c)];
+            }
+        }
+    }
+    out
+}
+
 /// `a^T b` (`a` is `n x p`, `b` is `n x q`), row chunks in parallel, summed in chunk order.
 fn gram(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
     let (p, q) = (a.ncols(), b.ncols());
@@ -150,15 +164,7 @@ fn gram(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
             g
         })
         .collect();
-    let mut out = Mat::<f64>::zeros(p, q);
-    for g in &parts {
-        for c in 0..q {
-            for r in 0..p {
-                out[(r, c)] += g[(r, c)];
-            }
-        }
-    }
-    out
+    sum_in_order(&parts, p, q)
 }
 
 /// `x <- x + alpha v s` (`Accum::Add`) or `x <- alpha v s` (`Accum::Replace`), row chunks in
@@ -230,15 +236,7 @@ fn update_and_gram(x: MatMut<'_, f64>, basis: MatRef<'_, f64>, coef: MatRef<'_, 
             g
         })
         .collect();
-    let mut out = Mat::<f64>::zeros(p, q);
-    for g in &parts {
-        for c in 0..q {
-            for r in 0..p {
-                out[(r, c)] += g[(r, c)];
-            }
-        }
-    }
-    out
+    sum_in_order(&parts, p, q)
 }
 
 /// `x <- x - v s` for one row chunk, sequential. For `x` of [`BLOCK`] columns (the Lanczos
@@ -335,15 +333,7 @@ fn gram_scaled(a: MatRef<'_, f64>, b: MatRef<'_, f64>, scale: &[f64]) -> Mat<f64
             g
         })
         .collect();
-    let mut out = Mat::<f64>::zeros(p, q);
-    for g in &parts {
-        for c in 0..q {
-            for r in 0..p {
-                out[(r, c)] += g[(r, c)];
-            }
-        }
-    }
-    out
+    sum_in_order(&parts, p, q)
 }
 
 /// Orthonormalises the columns of `x` (already orthogonal to `basis`) in place and returns the
