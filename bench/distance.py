@@ -74,25 +74,22 @@ def peer_main(name, a_path, b_path):
     from gudhi.wasserstein import wasserstein_distance as pot_wasserstein
 
     X, Y = np.load(a_path), np.load(b_path)
-    # "hera W2 delta=D" (the --large case) carries its delta in its name.
-    delta = float(name.split("=")[1]) if name.startswith("hera W2 delta=") else DELTA
-    calls = {
-        name if name.startswith("hera W2 delta=") else "-": lambda: gudhi.hera.wasserstein_distance(
-            X, Y, order=2, internal_p=2, delta=delta
-        ),
-        "gudhi bottleneck e=0": lambda: gudhi.bottleneck_distance(X, Y, 0),
-        "hera bottleneck delta=0": lambda: gudhi.hera.bottleneck_distance(X, Y, delta=0),
-        "POT W2": lambda: pot_wasserstein(X, Y, order=2, internal_p=2),
-        "hera W2 delta=1e-6": lambda: gudhi.hera.wasserstein_distance(
-            X, Y, order=2, internal_p=2, delta=DELTA
-        ),
-        "POT W1 (q=inf)": lambda: pot_wasserstein(X, Y, order=1, internal_p=np.inf),
-        "hera W1 (q=inf) delta=1e-6": lambda: gudhi.hera.wasserstein_distance(
-            X, Y, order=1, internal_p=np.inf, delta=DELTA
-        ),
-    }
+    if name.startswith("hera W2 delta="):
+        # "hera W2 delta=D" carries its delta in its name (1e-6, or --large-delta with --large).
+        delta = float(name.split("=")[1])
+        call = lambda: gudhi.hera.wasserstein_distance(X, Y, order=2, internal_p=2, delta=delta)
+    else:
+        call = {
+            "gudhi bottleneck e=0": lambda: gudhi.bottleneck_distance(X, Y, 0),
+            "hera bottleneck delta=0": lambda: gudhi.hera.bottleneck_distance(X, Y, delta=0),
+            "POT W2": lambda: pot_wasserstein(X, Y, order=2, internal_p=2),
+            "POT W1 (q=inf)": lambda: pot_wasserstein(X, Y, order=1, internal_p=np.inf),
+            "hera W1 (q=inf) delta=1e-6": lambda: gudhi.hera.wasserstein_distance(
+                X, Y, order=1, internal_p=np.inf, delta=DELTA
+            ),
+        }[name]
     t = time.perf_counter()
-    v = float(calls[name]())
+    v = float(call())
     print(json.dumps({"time_s": time.perf_counter() - t, "value": v}))
 
 
@@ -129,8 +126,7 @@ def timed_process(cmd, timeout):
 
 def large(args):
     """The --large case: see the module docs."""
-    global DELTA
-    DELTA = args.large_delta
+    delta = args.large_delta
     subprocess.run(
         ["cargo", "build", "--release", "-q", "-p", "tofu-persistence",
          "--example", "bench_distance", "--example", "large_diagrams"],
@@ -173,7 +169,7 @@ def large(args):
                     ours = mem["value"] if ours is None else ours
                     rows.append((case, f"ours {key} (in memory)", mem["time_s"], mem["value"], None, "", load()))
                 peers = ([("gudhi bottleneck e=0", "exact"), ("hera bottleneck delta=0", "exact")] if key == "bottleneck"
-                         else [(f"hera W2 delta={DELTA:g}", "hera")])
+                         else [(f"hera W2 delta={delta:g}", "hera")])
                 for peer, check in peers:
                     res = run_peer(peer, sa, sb, args.timeout)
                     if res is None:
@@ -184,11 +180,10 @@ def large(args):
                         continue
                     if ours is None:
                         note = "ours not available"
-                    elif check == "exact":
-                        note = "equal" if close(res["value"], ours) else "MISMATCH"
+                    elif agrees(check, res["value"], ours, delta):
+                        note = "equal" if check == "exact" else "within delta"
                     else:
-                        ok = ours * (1 - 1e-9) <= res["value"] <= ours * (1 + DELTA) + 1e-300
-                        note = "within delta" if ok else "MISMATCH"
+                        note = "MISMATCH"
                     if note == "MISMATCH":
                         failures.append((case, peer, ours, res["value"]))
                     rows.append((case, peer, res["time_s"], res["value"], ours, note, load()))
@@ -202,6 +197,13 @@ def large(args):
     if failures:
         print("value mismatches:", failures, file=sys.stderr)
         sys.exit(1)
+
+
+def agrees(check, value, ours, delta):
+    """An exact peer equals ours to 1e-9; Hera's Wasserstein lies in [ours (1 - 1e-9), ours (1 + delta)]."""
+    if check == "exact":
+        return close(value, ours)
+    return ours * (1 - 1e-9) <= value <= ours * (1 + delta) + 1e-300
 
 
 def close(x, y, rel=1e-9):
@@ -260,10 +262,7 @@ def main():
                     if res is None:
                         rows.append((case, peer, None, mine["time_s"], mine["value"], None, f"peer > {args.timeout:.0f} s"))
                         continue
-                    if check == "exact":
-                        ok = close(res["value"], mine["value"])
-                    else:
-                        ok = mine["value"] * (1 - 1e-9) <= res["value"] <= mine["value"] * (1 + DELTA) + 1e-300
+                    ok = agrees(check, res["value"], mine["value"], DELTA)
                     if not ok:
                         failures.append((case, peer, mine["value"], res["value"]))
                     rows.append((case, peer, res["time_s"], mine["time_s"], mine["value"], res["value"], "equal" if ok else "MISMATCH"))
